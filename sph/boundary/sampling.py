@@ -1,0 +1,104 @@
+"""Surface samples of analytic solids at spacing ≤ s (vectorised NumPy, set-up only)."""
+import math
+
+import numpy as np
+
+
+def _grid_face(origin, u, v, lu, lv, s):
+    """Points origin + a·u + b·v on a rectangle lu × lv at spacing ≤ s (edges included)."""
+    nu = max(1, math.ceil(lu / s))
+    nv = max(1, math.ceil(lv / s))
+    a = np.linspace(0.0, lu, nu + 1)
+    b = np.linspace(0.0, lv, nv + 1)
+    A, B = np.meshgrid(a, b, indexing="ij")
+    return origin + A.reshape(-1, 1) * u + B.reshape(-1, 1) * v
+
+
+def _unique(points, s):
+    key = np.round(points / (1e-3 * s)).astype(np.int64)
+    _, idx = np.unique(key, axis=0, return_index=True)
+    return points[np.sort(idx)]
+
+
+def box_surface(lo, hi, s, skip_top=False):
+    """The six faces of the box [lo, hi] (five with skip_top: no face at y = hi)."""
+    lo = np.asarray(lo, float)
+    hi = np.asarray(hi, float)
+    L = hi - lo
+    e = np.eye(3)
+    faces = []
+    for axis in range(3):
+        u, v = [a for a in range(3) if a != axis]
+        for side in (0, 1):
+            if skip_top and axis == 1 and side == 1:
+                continue
+            o = lo.copy()
+            o[axis] = hi[axis] if side else lo[axis]
+            faces.append(_grid_face(o, e[u], e[v], L[u], L[v], s))
+    return _unique(np.concatenate(faces), s)
+
+
+def disk(center, radius, s, axis=1):
+    """Concentric rings filling a disk of the given radius, normal along axis."""
+    center = np.asarray(center, float)
+    pts = [center[None, :]]
+    nr = max(1, math.ceil(radius / s))
+    u, v = [a for a in range(3) if a != axis]
+    for k in range(1, nr + 1):
+        rr = radius * k / nr
+        nt = max(6, math.ceil(2 * math.pi * rr / s))
+        t = 2 * math.pi * np.arange(nt) / nt
+        p = np.repeat(center[None, :], nt, axis=0)
+        p[:, u] += rr * np.cos(t)
+        p[:, v] += rr * np.sin(t)
+        pts.append(p)
+    return np.concatenate(pts)
+
+
+def sphere(center, radius, s, upper_only=False):
+    """Fibonacci points on a sphere (upper_only: the dome y ≥ centre, with rings to its rim)."""
+    center = np.asarray(center, float)
+    n = max(12, math.ceil(4 * math.pi * radius * radius / (s * s) * 1.15))
+    k = np.arange(n) + 0.5
+    y = 1 - 2 * k / n
+    rho = np.sqrt(1 - y * y)
+    phi = math.pi * (3 - math.sqrt(5)) * k
+    p = np.stack([rho * np.cos(phi), y, rho * np.sin(phi)], axis=1)
+    if upper_only:
+        p = p[p[:, 1] >= 0]
+    return center + radius * p
+
+
+def cylinder_surface(center, radius, height, s, axis=1):
+    """Lateral surface and both caps of a cylinder whose base centre is center."""
+    center = np.asarray(center, float)
+    u, v = [a for a in range(3) if a != axis]
+    nt = max(6, math.ceil(2 * math.pi * radius / s))
+    nh = max(1, math.ceil(height / s))
+    t = 2 * math.pi * np.arange(nt) / nt
+    hh = np.linspace(0, height, nh + 1)
+    T, H = np.meshgrid(t, hh, indexing="ij")
+    p = np.repeat(center[None, :], T.size, axis=0)
+    p[:, u] += radius * np.cos(T.ravel())
+    p[:, v] += radius * np.sin(T.ravel())
+    p[:, axis] += H.ravel()
+    top = center.copy()
+    top[axis] += height
+    return np.concatenate([p, disk(center, radius - s, s, axis), disk(top, radius - s, s, axis)])
+
+
+def sample_shape(shape, s):
+    """Boundary points for one validated shape table."""
+    t = shape["type"]
+    if t == "box_walls":
+        return box_surface(shape["min"], shape["max"], s, skip_top=shape["open_top"])
+    if t == "box":
+        return box_surface(shape["min"], shape["max"], s)
+    if t == "sphere":
+        return sphere(shape["center"], shape["radius"], s)
+    if t == "hemisphere":
+        dome = sphere(shape["center"], shape["radius"], s, upper_only=True)
+        return np.concatenate([dome, disk(shape["center"], shape["radius"] - s, s)])
+    if t == "cylinder_walls":
+        return cylinder_surface(shape["center"], shape["radius"], shape["height"], s)
+    raise ValueError(f"unknown shape {t}")

@@ -1,0 +1,87 @@
+"""Command line: python -m sph run SCENE --method M --out DIR [--set key=value ...]."""
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+from . import __version__, turbulence
+from .schema import ConfigError, describe
+
+EPILOG = """\
+Scene keys (override any with --set dotted.key=value; values are parsed as YAML):
+{keys}
+
+Methods: {methods} (aliases: {aliases}).
+Exit status: 0 on a finished run (including one recorded as diverged in run.json),
+2 on bad input (nothing is written to DIR).
+Outputs: DIR/energy.csv (one row per output_interval; bitwise identical across thread
+counts), DIR/timing.csv (wall time per row), DIR/run.json (resolved scene, versions,
+git commit, status, steps, throughput, per-phase seconds).
+"""
+
+
+def _parser():
+    from .scenes.schema import scene_schema
+    keys = "\n".join("  " + line for line in describe(scene_schema()))
+    p = argparse.ArgumentParser(
+        prog="python -m sph", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Incompressible SPH (DFSPH) with turbulence models: none (SSPH), "
+                    "micropolar (MP) and velocity correction (VC).",
+        epilog=EPILOG.format(keys=keys, methods=", ".join(turbulence.REGISTRY),
+                             aliases=", ".join(f"{a}={b}" for a, b in turbulence.ALIASES.items())))
+    p.add_argument("--version", action="version", version=f"sph {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a scene", formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog=p.epilog)
+    r.add_argument("scene", help="scene name in config/scenes/ or a path to a YAML file")
+    r.add_argument("--method", default=None,
+                   help="turbulence method: " + ", ".join(list(turbulence.REGISTRY)
+                                                          + list(turbulence.ALIASES))
+                        + " (default: the scene's turbulence.method)")
+    r.add_argument("--out", required=True, help="output directory")
+    r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scene key by its dotted path (repeatable)")
+    r.add_argument("--threads", type=int, default=None, help="Numba threads (default: all cores)")
+    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    sub.add_parser("scenes", help="list the scenes in config/scenes/")
+    return p
+
+
+class _Parser(argparse.ArgumentParser):
+    pass
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:
+        return e.code if isinstance(e.code, int) else 2
+    if args.command == "scenes":
+        from .scenes import list_scenes
+        print("\n".join(list_scenes()))
+        return 0
+    try:
+        return run_command(args, argv)
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+
+def run_command(args, argv):
+    from .scenes import load_scene
+    from .scenes.loader import parse_override
+    if args.threads is not None and args.threads < 1:
+        raise ConfigError(f"--threads: invalid value {args.threads}; allowed: an integer ≥ 1")
+    overrides = [parse_override(s) for s in args.overrides]
+    scene = load_scene(args.scene, overrides, method=args.method)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out: {out} exists and is not a directory")
+    from .runner import run_to_dir
+    progress = None if args.quiet else (1.0 if sys.stderr.isatty() else 10.0)
+    run_to_dir(scene, out, threads=args.threads, progress=progress,
+               command=["python", "-m", "sph"] + list(argv))
+    return 0

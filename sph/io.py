@@ -1,0 +1,101 @@
+"""Atomic writers and provenance."""
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from . import __version__
+
+ENERGY_COLUMNS = [
+    "time", "kinetic_energy", "potential_energy", "enstrophy", "rotational_energy", "n_fluid",
+    "n_emitted", "n_removed", "dt", "density_iterations", "divergence_iterations",
+    "density_error_avg", "density_error_max", "max_speed", "mean_neighbors",
+]
+TIMING_COLUMNS = ["time", "step", "wall_time"]
+
+
+def atomic_write_bytes(path, data):
+    """Write to a temporary file beside path, fsync, then rename over path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def atomic_write_text(path, text):
+    atomic_write_bytes(path, text.encode())
+
+
+def atomic_write_json(path, obj):
+    atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=False, default=_jsonable) + "\n")
+
+
+def _jsonable(o):
+    if hasattr(o, "tolist"):
+        return o.tolist()
+    if hasattr(o, "item"):
+        return o.item()
+    return str(o)
+
+
+def _fmt(v):
+    if isinstance(v, (int,)) and not isinstance(v, bool):
+        return str(v)
+    return repr(float(v))
+
+
+def csv_text(columns, rows):
+    """CSV with floats in repr form (shortest round-trip), so equal runs give equal bytes."""
+    lines = [",".join(columns)]
+    for row in rows:
+        lines.append(",".join(_fmt(row[c]) for c in columns))
+    return "\n".join(lines) + "\n"
+
+
+def git_commit():
+    """HEAD of the repository holding this package, with '-dirty' if it has changes."""
+    root = Path(__file__).resolve().parents[1]
+    try:
+        head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True,
+                              text=True, timeout=10).stdout.strip()
+        if not head:
+            return "unknown"
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return head + ("-dirty" if dirty else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def versions():
+    import numba
+    import numpy
+    return {"sph": __version__, "python": sys.version.split()[0], "numba": numba.__version__,
+            "numpy": numpy.__version__}
+
+
+def host():
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "platform": platform.platform(),
+            "hostname": platform.node()}

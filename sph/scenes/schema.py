@@ -1,0 +1,114 @@
+"""The scene schema: every key with its unit, default and range."""
+from ..schema import Key, ListOf
+from .. import turbulence
+
+V0 = [0.0, 0.0, 0.0]
+_motion = {
+    "motion": Key("str", "static", "static, or fall: y(t) = y0 − ½gt² until the floor",
+                  choices=["static", "fall"]),
+    "floor": Key("float", 0.0, "height where a falling solid's bottom stops", "m"),
+}
+
+SOLVER = {
+    "density_tolerance": Key("float", 1e-4, "average compression allowed (fraction of ρ0)", "1",
+                             lo=0, hi=1, lo_open=True, hi_open=True),
+    "density_min_iterations": Key("int", 2, "minimum density-solve iterations", lo=1, hi=10000),
+    "density_max_iterations": Key("int", 100, "maximum density-solve iterations", lo=1, hi=10000),
+    "divergence_tolerance": Key("float", 1e-3, "average density change per step allowed (fraction)",
+                                "1", lo=0, hi=1, lo_open=True, hi_open=True),
+    "divergence_min_iterations": Key("int", 1, "minimum divergence-solve iterations", lo=1, hi=10000),
+    "divergence_max_iterations": Key("int", 100, "maximum divergence-solve iterations", lo=1,
+                                     hi=10000),
+    "divergence_solve": Key("bool", True, "run the divergence-free solve"),
+}
+
+
+def scene_schema():
+    return {
+        "name": Key("str", "scene", "scene name"),
+        "description": Key("str", "", "what the scene shows"),
+        "scale": Key("str", "default", "preset from `scales` (ci, default, paper)"),
+        "scales": Key("any", {}, "presets: scale name -> {dotted key: value}"),
+        "particle_radius": Key("float", 0.025, "particle radius r (spacing d = 2r, support h = 4r)",
+                               "m", lo=0, lo_open=True, hi=10),
+        "end_time": Key("float", 1.0, "simulated duration", "s", lo=0, lo_open=True, hi=1e6),
+        "output_interval": Key("float", 0.02, "time between rows of energy.csv", "s", lo=0,
+                               lo_open=True, hi=1e6),
+        "density0": Key("float", 1000.0, "rest density ρ0", "kg/m³", lo=0, lo_open=True),
+        "gravity": Key("vec3", [0.0, -9.81, 0.0], "gravitational acceleration", "m/s²"),
+        "viscosity": Key("float", 0.01, "kinematic viscosity ν (explicit)", "m²/s", lo=0, hi=10),
+        "cfl_factor": Key("float", 0.5, "CFL factor c in Δt = c·0.4·d/max|v|", "1", lo=0,
+                          lo_open=True, hi=5),
+        "max_time_step": Key("float", 5e-3, "largest Δt", "s", lo=0, lo_open=True, hi=1),
+        "min_time_step": Key("float", 1e-7, "Δt floor: a run forced below it stops", "s", lo=0,
+                             lo_open=True, hi=1),
+        "fixed_time_step": Key("float", 0.0, "if > 0, use this Δt and ignore CFL and limits", "s",
+                               lo=0, hi=1),
+        "speed_limit": Key("float", 0.0, "speed that counts as divergence (0: 10·v_ref of the scene)",
+                           "m/s", lo=0),
+        "seed": Key("int", 0, "random seed (reserved; the engine draws no random numbers)", lo=0),
+        "solver": SOLVER,
+        "turbulence": turbulence.param_schema(),
+        "periodic": {
+            "axes": Key("bools3", [False, False, False], "periodic axes x, y, z"),
+            "min": Key("vec3", V0, "periodic box lower corner", "m"),
+            "max": Key("vec3", V0, "periodic box upper corner", "m"),
+        },
+        "removal_box": {
+            "enabled": Key("bool", False, "remove fluid particles leaving the box"),
+            "min": Key("vec3", V0, "lower corner", "m"),
+            "max": Key("vec3", V0, "upper corner", "m"),
+        },
+        "fluid_blocks": ListOf({
+            "box": {
+                "min": Key("vec3", V0, "lower corner", "m", required=True),
+                "max": Key("vec3", V0, "upper corner", "m", required=True),
+                "velocity": Key("vec3", V0, "initial velocity", "m/s"),
+                "placement": Key("str", "inset", "inset: round(L/d)−1 layers one spacing in "
+                                 "(reference); centered: round(L/d) layers at (k+½)d",
+                                 choices=["inset", "centered"]),
+            },
+            "cylinder": {
+                "center": Key("vec3", V0, "centre of the base", "m", required=True),
+                "radius": Key("float", 1.0, "radius", "m", lo=0, lo_open=True, required=True),
+                "height": Key("float", 1.0, "height along y", "m", lo=0, lo_open=True,
+                              required=True),
+                "velocity": Key("vec3", V0, "initial velocity", "m/s"),
+            },
+        }, "fluid regions filled with a cubic lattice at spacing d"),
+        "initial_velocity": {
+            "type": Key("str", "none", "velocity field added to the blocks' velocity",
+                        choices=["none", "rigid_rotation", "taylor_green"]),
+            "angular_velocity": Key("vec3", V0, "rigid rotation Ω", "rad/s"),
+            "center": Key("vec3", V0, "rotation axis point", "m"),
+            "amplitude": Key("float", 1.0, "Taylor–Green speed U", "m/s", lo=0),
+            "period": Key("float", 1.0, "Taylor–Green period L (u = U sin kx cos ky, k = 2π/L)", "m",
+                          lo=0, lo_open=True),
+        },
+        "boundaries": ListOf({
+            "box_walls": {
+                "min": Key("vec3", V0, "inner lower corner of the container", "m", required=True),
+                "max": Key("vec3", V0, "inner upper corner", "m", required=True),
+                "open_top": Key("bool", False, "no lid"),
+            },
+            "box": dict({
+                "min": Key("vec3", V0, "lower corner of the solid", "m", required=True),
+                "max": Key("vec3", V0, "upper corner", "m", required=True),
+            }, **_motion),
+            "sphere": {
+                "center": Key("vec3", V0, "centre", "m", required=True),
+                "radius": Key("float", 1.0, "radius", "m", lo=0, lo_open=True, required=True),
+            },
+            "hemisphere": {
+                "center": Key("vec3", V0, "centre of the flat base (dome points +y)", "m",
+                              required=True),
+                "radius": Key("float", 1.0, "radius", "m", lo=0, lo_open=True, required=True),
+            },
+            "cylinder_walls": {
+                "center": Key("vec3", V0, "centre of the base", "m", required=True),
+                "radius": Key("float", 1.0, "inner radius", "m", lo=0, lo_open=True, required=True),
+                "height": Key("float", 1.0, "height along y", "m", lo=0, lo_open=True,
+                              required=True),
+            },
+        }, "solids sampled with boundary particles at spacing r"),
+    }

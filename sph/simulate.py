@@ -1,0 +1,298 @@
+"""The time loop: one step is a short sequence of phase calls (METHODS §1 order)."""
+import math
+import sys
+import time
+from collections import OrderedDict
+
+import numpy as np
+
+from . import diagnostics, turbulence
+from .kernels import cubic_w
+from .neighbors import CellList, Grid, NeighborList, bounding_box
+from .scenes import build_scene
+from .solvers import dfsph
+from .solvers.forces import (add_viscosity, advance_position, advance_velocity, serial_max,
+                             set_gravity, speed_squared)
+
+PHASES = ["neighbors", "density", "factors", "divergence_solve", "non_pressure", "density_solve",
+          "integration", "diagnostics"]
+MAX_CELLS = 64_000_000
+
+
+class State:
+    """Structure of arrays for the fluid (first n of capacity) and the boundary particles."""
+
+    def __init__(self, scene, built, capacity):
+        r = scene["particle_radius"]
+        self.radius = r
+        self.spacing = 2 * r
+        self.support = 4 * r
+        self.density0 = scene["density0"]
+        self.mass = self.density0 * self.spacing ** 3
+        self.vol = self.spacing ** 3
+        self.gravity = np.array(scene["gravity"])
+        self.n = len(built["x"])
+        cap = capacity
+        self.capacity = cap
+        z3 = lambda: np.zeros((cap, 3))
+        z1 = lambda: np.zeros(cap)
+        self.x, self.v, self.a, self.dv, self.curl = z3(), z3(), z3(), z3(), z3()
+        self.x[:self.n] = built["x"]
+        self.v[:self.n] = built["v"]
+        self.rho, self.factor, self.div, self.source, self.error, self.k = (z1() for _ in range(6))
+        self.kappa_div, self.kappa_density = z1(), z1()
+        self.speed2 = z1()
+        self.tmp = np.zeros((4, cap))
+        self.n_neighbors = np.zeros(cap, dtype=np.int64)
+        self.xb = built["xb"]
+        self.x0_b = self.xb.copy()
+        self.v_b = np.zeros_like(self.xb)
+        self.vol_b = built["vol_b"]
+        self.body = built["body"]
+        self.ff = NeighborList(cap, self.support)
+        self.fb = NeighborList(cap, self.support)
+        self.dt = scene["max_time_step"]
+        self.time = 0.0
+        per = scene["periodic"]
+        self.periodic = np.array(per["axes"], dtype=np.bool_)
+        self.period_lo = np.array(per["min"])
+        self.period = np.where(self.periodic, np.array(per["max"]) - self.period_lo, 0.0)
+
+
+class Diverged(Exception):
+    """The run left the physical range; carries the reason."""
+
+
+class Simulation:
+    def __init__(self, scene):
+        self.scene = scene
+        built = build_scene(scene)
+        self.st = State(scene, built, capacity=len(built["x"]))
+        self.model = turbulence.create(scene["turbulence"], self.st.capacity)
+        self.falling = [(n, b) for n, b in enumerate(scene["boundaries"])
+                        if b.get("motion") == "fall"]
+        self.falling_sel = [np.flatnonzero(self.st.body == n) for n, _ in self.falling]
+        self.grid = None
+        self.cells_f = CellList(self.st.capacity)
+        self.cells_b = CellList(len(self.st.xb))
+        self.step_count = 0
+        self.timers = OrderedDict((p, 0.0) for p in PHASES)
+        self.last = {"density_iterations": 0, "divergence_iterations": 0,
+                     "density_error_avg": 0.0, "density_error_max": 0.0}
+        self.iteration_sums = {"density": 0, "divergence": 0}
+        self.n_emitted = 0
+        self.n_removed = 0
+        self.speed_limit = scene["speed_limit"] or 10.0 * self.reference_speed()
+        self.update_bodies(0.0)
+        self.neighbor_search()
+        self.compute_density()
+        self.st.dt = self.time_step()
+
+    # --- scene quantities -------------------------------------------------------------
+    def reference_speed(self):
+        """v_ref = max(√(2|g|H), max initial speed, fastest solid's impact speed)."""
+        st = self.st
+        pts = np.concatenate([st.x[:st.n], st.xb]) if len(st.xb) else st.x[:st.n]
+        g = float(np.linalg.norm(st.gravity))
+        H = float(np.ptp(pts[:, 1])) if len(pts) else 0.0
+        v0 = float(np.sqrt((st.v[:st.n] ** 2).sum(axis=1).max())) if st.n else 0.0
+        return max(math.sqrt(2 * g * H), v0, 1e-3)
+
+    def update_bodies(self, t):
+        """Kinematic solids: y(t) = y0 − ½gt², v = −gt, until the bottom reaches the floor."""
+        st = self.st
+        g = -st.gravity[1]
+        for (n, b), sel in zip(self.falling, self.falling_sel):
+            drop = max(b["min"][1] - b["floor"], 0.0)
+            t_stop = math.sqrt(2 * drop / g) if g > 0 else math.inf
+            tt = min(t, t_stop)
+            st.xb[sel, 1] = st.x0_b[sel, 1] - 0.5 * g * tt * tt
+            st.v_b[sel, 1] = -g * t if t < t_stop else 0.0
+
+    # --- phases ----------------------------------------------------------------------
+    def neighbor_search(self):
+        st = self.st
+        h = st.support
+        lo = np.full(3, np.inf)
+        hi = np.full(3, -np.inf)
+        bounding_box(st.x, st.n, lo, hi)
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+            raise Diverged("non-finite particle position")
+        moving = bool(self.falling)
+        g = self.grid
+        if g is None or np.any(lo < g.origin) or np.any(hi >= g.origin + g.cell * g.dims):
+            blo, bhi = lo.copy(), hi.copy()
+            if len(st.xb):
+                bounding_box(st.xb, len(st.xb), blo, bhi)
+            margin = 4 * h
+            blo -= margin
+            bhi += margin
+            if np.prod(np.maximum((bhi - blo) / h, 1.0)) > MAX_CELLS:
+                raise Diverged("particles left the domain (grid would exceed "
+                               f"{MAX_CELLS} cells)")
+            blo = np.where(st.periodic, st.period_lo, blo)
+            self.grid = Grid(blo, bhi, h, st.periodic, st.period)
+            moving = True
+        self.cells_f.build(self.grid, st.x, st.n)
+        st.ff.build(st.x, st.n, st.x, self.cells_f, True)
+        if len(st.xb):
+            if moving:
+                self.cells_b.build(self.grid, st.xb, len(st.xb))
+            st.fb.build(st.x, st.n, st.xb, self.cells_b, False)
+        else:
+            st.fb.start[:st.n + 1] = 0
+            st.fb.nnz = 0
+
+    def compute_density(self):
+        st = self.st
+        dfsph.compute_density(st.n, st.mass, cubic_w(0.0, st.support), st.ff.start, st.ff.w,
+                              st.fb.start, st.fb.index, st.fb.w, st.vol_b, st.density0, st.rho,
+                              st.n_neighbors)
+
+    def compute_factors(self):
+        st = self.st
+        dfsph.compute_factors(st.n, st.vol, st.ff.start, st.ff.grad, st.fb.start, st.fb.index,
+                              st.fb.grad, st.vol_b, st.factor)
+
+    def non_pressure(self):
+        st = self.st
+        set_gravity(st.n, st.gravity, st.a)
+        self.model.apply(st)
+        if self.scene["viscosity"] > 0:
+            add_viscosity(st.n, st.x, st.v, st.rho, st.mass, self.scene["viscosity"], st.support,
+                          st.ff.start, st.ff.index, st.ff.grad, st.periodic, st.period, st.a)
+
+    def max_speed(self):
+        st = self.st
+        speed_squared(st.n, st.v, st.speed2)
+        vmax = math.sqrt(serial_max(st.speed2, st.n))
+        if self.falling:
+            vmax = max(vmax, float(np.abs(st.v_b[:, 1]).max()))
+        return vmax
+
+    def time_step(self):
+        """CFL Δt = c·0.4·d/max|v|, ≤ max_time_step and ≤ 0.125 d²/ν."""
+        sc, st = self.scene, self.st
+        if sc["fixed_time_step"] > 0:
+            return sc["fixed_time_step"]
+        vmax = self.max_speed()
+        if not math.isfinite(vmax):
+            raise Diverged("non-finite velocity")
+        dt = sc["max_time_step"]
+        if vmax > 0:
+            dt = min(dt, sc["cfl_factor"] * 0.4 * st.spacing / vmax)
+        if sc["viscosity"] > 0:
+            dt = min(dt, 0.125 * st.spacing ** 2 / sc["viscosity"])
+        if dt < sc["min_time_step"]:
+            raise Diverged(f"time step {dt:.3g} s fell below min_time_step "
+                           f"{sc['min_time_step']:.3g} s (max speed {vmax:.3g} m/s)")
+        return dt
+
+    def integrate(self):
+        st = self.st
+        advance_position(st.n, st.x, st.v, st.dt, st.periodic, st.period_lo, st.period)
+        st.time += st.dt
+        self.update_bodies(st.time)
+
+    def check(self):
+        """Divergence guard: NaN/inf or a speed above the scene's bound stops the run."""
+        vmax = self.max_speed()
+        if not math.isfinite(vmax):
+            raise Diverged("non-finite velocity")
+        if vmax > self.speed_limit:
+            raise Diverged(f"max speed {vmax:.4g} m/s exceeded the bound {self.speed_limit:.4g} m/s")
+
+    # --- one step --------------------------------------------------------------------
+    def step(self):
+        st, sp, T = self.st, self.scene["solver"], self.timers
+        c = time.perf_counter
+        t0 = c(); self.neighbor_search()
+        t1 = c(); self.compute_density()
+        t2 = c(); self.compute_factors()
+        t3 = c()
+        if sp["divergence_solve"]:
+            it, _, _ = dfsph.divergence_solve(st, sp)
+            self.last["divergence_iterations"] = it
+            self.iteration_sums["divergence"] += it
+        t4 = c(); self.non_pressure(); st.dt = self.time_step()
+        t5 = c()
+        advance_velocity(st.n, st.v, st.a, st.dt)
+        it, avg, mx = dfsph.density_solve(st, sp)
+        self.last.update(density_iterations=it, density_error_avg=avg, density_error_max=mx)
+        self.iteration_sums["density"] += it
+        t6 = c(); self.integrate(); self.check()
+        t7 = c()
+        for name, a, b in zip(PHASES, (t0, t1, t2, t3, t4, t5, t6), (t1, t2, t3, t4, t5, t6, t7)):
+            T[name] += b - a
+        self.step_count += 1
+
+    def row(self):
+        """One row of energy.csv for the current state."""
+        st = self.st
+        t0 = time.perf_counter()
+        e = diagnostics.energies(st, self.model.omega)
+        self.timers["diagnostics"] += time.perf_counter() - t0
+        row = {"time": st.time, "n_fluid": st.n, "n_emitted": self.n_emitted,
+               "n_removed": self.n_removed, "dt": st.dt}
+        row.update(e)
+        row.update(self.last)
+        return row
+
+
+def run(scene, progress=None, log=sys.stderr):
+    """Run a validated scene to its end time. Returns (rows, timing_rows, summary)."""
+    wall0 = time.perf_counter()
+    sim = Simulation(scene)
+    setup = time.perf_counter() - wall0
+    interval = scene["output_interval"]
+    end = scene["end_time"]
+    rows = [sim.row()]
+    timing = [{"time": 0.0, "step": 0, "wall_time": time.perf_counter() - wall0}]
+    next_out = interval
+    status, reason = "completed", ""
+    fluid_steps = 0
+    loop0 = time.perf_counter()
+    last_log = loop0
+    try:
+        while sim.st.time < end - 1e-12 * max(end, 1.0):
+            fluid_steps += sim.st.n
+            sim.step()
+            if sim.st.time >= next_out - 1e-9 * interval:
+                rows.append(sim.row())
+                timing.append({"time": sim.st.time, "step": sim.step_count,
+                               "wall_time": time.perf_counter() - wall0})
+                while next_out <= sim.st.time + 1e-9 * interval:
+                    next_out += interval
+            now = time.perf_counter()
+            if progress is not None and now - last_log >= progress:
+                last_log = now
+                rate = sim.step_count / (now - loop0)
+                eta = (end - sim.st.time) / max(sim.st.time, 1e-12) * (now - loop0)
+                print(f"t={sim.st.time:.4f}/{end:g} s  steps={sim.step_count}  {rate:.1f} steps/s  "
+                      f"n={sim.st.n}  eta {eta:.0f} s", file=log, flush=True)
+    except Diverged as e:
+        status, reason = "diverged", str(e)
+        try:
+            rows.append(sim.row())
+            timing.append({"time": sim.st.time, "step": sim.step_count,
+                           "wall_time": time.perf_counter() - wall0})
+        except Exception:  # state too broken for diagnostics: keep the curve so far
+            pass
+    loop = time.perf_counter() - loop0
+    summary = {
+        "status": status,
+        "reason": reason,
+        "end_time_reached": sim.st.time,
+        "steps": sim.step_count,
+        "n_fluid": sim.st.n,
+        "n_boundary": len(sim.st.xb),
+        "setup_seconds": setup,
+        "loop_seconds": loop,
+        "fluid_particle_steps_per_second": fluid_steps / loop if loop > 0 else 0.0,
+        "simulated_seconds_per_wall_second": sim.st.time / loop if loop > 0 else 0.0,
+        "phase_seconds": dict(sim.timers),
+        "mean_density_iterations": sim.iteration_sums["density"] / max(sim.step_count, 1),
+        "mean_divergence_iterations": sim.iteration_sums["divergence"] / max(sim.step_count, 1),
+        "speed_limit": sim.speed_limit,
+    }
+    return rows, timing, summary, sim

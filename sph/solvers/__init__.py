@@ -1,0 +1,1 @@
+"""Pressure solvers and non-pressure forces."""

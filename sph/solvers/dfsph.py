@@ -1,0 +1,210 @@
+"""DFSPH (Bender & Koschier 2015/2017): densities, factors, and one relaxed Jacobi solver
+shared by the divergence-free and the constant-density solve (METHODS §1 and appendix).
+
+Densities are normalised by ρ0; fluid volumes are V = m/ρ0, boundary volumes V_b (Akinci).
+The unknown k is κ = p/ρ² premultiplied by Δt (divergence) or Δt² (density).
+"""
+import numpy as np
+
+from ..jit import njit, pnjit, prange
+
+
+@pnjit
+def compute_density(n, mass, w0, ff_start, ff_w, fb_start, fb_index, fb_w, vol_b, density0, rho,
+                    n_neighbors):
+    """ρ_i = m W(0) + Σ_j m W_ij + Σ_b ρ0 V_b W_ib; also the neighbour count."""
+    for i in prange(n):
+        s = w0
+        for k in range(ff_start[i], ff_start[i + 1]):
+            s += ff_w[k]
+        sb = 0.0
+        for k in range(fb_start[i], fb_start[i + 1]):
+            sb += vol_b[fb_index[k]] * fb_w[k]
+        rho[i] = mass * s + density0 * sb
+        n_neighbors[i] = (ff_start[i + 1] - ff_start[i]) + (fb_start[i + 1] - fb_start[i])
+
+
+@pnjit
+def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_index, fb_grad, vol_b, factor):
+    """α_i = 1 / (|Σ_{F∪B} V_j ∇W_ij|² + Σ_F |V_j ∇W_ij|²), zero if the sum ≤ 1e-5."""
+    for i in prange(n):
+        gx = 0.0
+        gy = 0.0
+        gz = 0.0
+        sq = 0.0
+        for k in range(ff_start[i], ff_start[i + 1]):
+            ax = vol * ff_grad[k, 0]
+            ay = vol * ff_grad[k, 1]
+            az = vol * ff_grad[k, 2]
+            gx += ax
+            gy += ay
+            gz += az
+            sq += ax * ax + ay * ay + az * az
+        for k in range(fb_start[i], fb_start[i + 1]):
+            vb = vol_b[fb_index[k]]
+            gx += vb * fb_grad[k, 0]
+            gy += vb * fb_grad[k, 1]
+            gz += vb * fb_grad[k, 2]
+        s = gx * gx + gy * gy + gz * gz + sq
+        factor[i] = 1.0 / s if s > 1e-5 else 0.0
+
+
+@pnjit
+def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_grad,
+                        vol_b, v_b, div):
+    """div_i = Σ_F V_j v_ij·∇W_ij + Σ_B V_b (v_i − v_b)·∇W_ib  (= Dρ̂/Dt, >0 compressing)."""
+    for i in prange(n):
+        s = 0.0
+        for k in range(ff_start[i], ff_start[i + 1]):
+            j = ff_index[k]
+            s += vol * ((v[i, 0] - v[j, 0]) * ff_grad[k, 0] + (v[i, 1] - v[j, 1]) * ff_grad[k, 1]
+                        + (v[i, 2] - v[j, 2]) * ff_grad[k, 2])
+        for k in range(fb_start[i], fb_start[i + 1]):
+            b = fb_index[k]
+            s += vol_b[b] * ((v[i, 0] - v_b[b, 0]) * fb_grad[k, 0]
+                             + (v[i, 1] - v_b[b, 1]) * fb_grad[k, 1]
+                             + (v[i, 2] - v_b[b, 2]) * fb_grad[k, 2])
+        div[i] = s
+
+
+@pnjit
+def divergence_source(n, div, n_neighbors, min_neighbors, source):
+    """Source of the divergence solve: Dρ̂/Dt clamped ≥ 0, zero for sparse particles."""
+    for i in prange(n):
+        s = div[i]
+        if s < 0.0 or n_neighbors[i] < min_neighbors:
+            s = 0.0
+        source[i] = s
+
+
+@pnjit
+def density_source(n, rho, density0, dt, div, source):
+    """Source of the density solve: ρ̂_adv − 1 with ρ̂_adv = max(ρ̂ + Δt Dρ̂/Dt, 1)."""
+    for i in prange(n):
+        r = rho[i] / density0 + dt * div[i]
+        source[i] = r - 1.0 if r > 1.0 else 0.0
+
+
+@pnjit
+def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_grad, vol_b,
+                      dv):
+    """dv_i = −Σ_F V_j (k_i + k_j) ∇W_ij − Σ_B V_b k_i ∇W_ib (boundaries mirror k_i)."""
+    for i in prange(n):
+        ki = k[i]
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        for m in range(ff_start[i], ff_start[i + 1]):
+            c = vol * (ki + k[ff_index[m]])
+            ax += c * ff_grad[m, 0]
+            ay += c * ff_grad[m, 1]
+            az += c * ff_grad[m, 2]
+        for m in range(fb_start[i], fb_start[i + 1]):
+            c = vol_b[fb_index[m]] * ki
+            ax += c * fb_grad[m, 0]
+            ay += c * fb_grad[m, 1]
+            az += c * fb_grad[m, 2]
+        dv[i, 0] = -ax
+        dv[i, 1] = -ay
+        dv[i, 2] = -az
+
+
+@pnjit
+def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_grad, vol_b,
+                  source, factor, k, error, relax):
+    """(A k)_i = Σ_F V_j (dv_i − dv_j)·∇W_ij + Σ_B V_b dv_i·∇W_ib; residual r = −s − A k;
+    error_i = max(−r, 0); k_i ← max(k_i − relax·α_i·r, 0)."""
+    for i in prange(n):
+        s = 0.0
+        for m in range(ff_start[i], ff_start[i + 1]):
+            j = ff_index[m]
+            s += vol * ((dv[i, 0] - dv[j, 0]) * ff_grad[m, 0] + (dv[i, 1] - dv[j, 1]) * ff_grad[m, 1]
+                        + (dv[i, 2] - dv[j, 2]) * ff_grad[m, 2])
+        for m in range(fb_start[i], fb_start[i + 1]):
+            s += vol_b[fb_index[m]] * (dv[i, 0] * fb_grad[m, 0] + dv[i, 1] * fb_grad[m, 1]
+                                       + dv[i, 2] * fb_grad[m, 2])
+        r = -source[i] - s
+        error[i] = -r if r < 0.0 else 0.0
+        kn = k[i] - relax * factor[i] * r
+        k[i] = kn if kn > 0.0 else 0.0
+
+
+@njit
+def serial_mean_max(a, n):
+    """Mean and max of a[:n], serial (thread-count independent)."""
+    s = 0.0
+    m = 0.0
+    for i in range(n):
+        s += a[i]
+        if a[i] > m:
+            m = a[i]
+    return (s / n if n > 0 else 0.0), m
+
+
+@pnjit
+def add_scaled(n, v, dv, scale):
+    """v += scale·dv."""
+    for i in prange(n):
+        v[i, 0] += scale * dv[i, 0]
+        v[i, 1] += scale * dv[i, 1]
+        v[i, 2] += scale * dv[i, 2]
+
+
+@pnjit
+def scale_into(n, src, scale, dst):
+    """dst = max(scale·src, 0)."""
+    for i in prange(n):
+        x = scale * src[i]
+        dst[i] = x if x > 0.0 else 0.0
+
+
+def jacobi_solve(st, source, k, tolerance, min_iter, max_iter):
+    """Iterate k until the average error ≤ tolerance; leaves dv for the final k in st.dv.
+    Returns (iterations, average error, max error) of the last checked iterate."""
+    n = st.n
+    ff, fb = st.ff, st.fb
+    it = 0
+    avg = mx = 0.0
+    while it < max_iter:
+        pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
+                          st.vol_b, st.dv)
+        jacobi_update(n, st.vol, st.dv, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
+                      st.vol_b, source, st.factor, k, st.error, 0.5)
+        it += 1
+        avg, mx = serial_mean_max(st.error, n)
+        if it >= min_iter and avg <= tolerance:
+            break
+    pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
+                      st.vol_b, st.dv)
+    return it, avg, mx
+
+
+def divergence_solve(st, p):
+    """Make v divergence-free (METHODS appendix); warm start from half the last κ."""
+    n = st.n
+    ff, fb = st.ff, st.fb
+    velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
+                        st.vol_b, st.v_b, st.div)
+    divergence_source(n, st.div, st.n_neighbors, 20, st.source)
+    scale_into(n, st.kappa_div, 0.5 * st.dt, st.k)
+    it, avg, mx = jacobi_solve(st, st.source, st.k, p["divergence_tolerance"] / st.dt,
+                               p["divergence_min_iterations"], p["divergence_max_iterations"])
+    add_scaled(n, st.v, st.dv, 1.0)
+    scale_into(n, st.k, 1.0 / st.dt, st.kappa_div)
+    return it, avg * st.dt, mx * st.dt
+
+
+def density_solve(st, p):
+    """Correct the predicted v* so that ρ = ρ0 after the position update."""
+    n = st.n
+    ff, fb = st.ff, st.fb
+    dt = st.dt
+    velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
+                        st.vol_b, st.v_b, st.div)
+    density_source(n, st.rho, st.density0, dt, st.div, st.source)
+    scale_into(n, st.kappa_density, 0.5 * dt * dt, st.k)
+    it, avg, mx = jacobi_solve(st, st.source, st.k, p["density_tolerance"],
+                               p["density_min_iterations"], p["density_max_iterations"])
+    add_scaled(n, st.v, st.dv, 1.0 / dt)
+    scale_into(n, st.k, 1.0 / (dt * dt), st.kappa_density)
+    return it, avg, mx

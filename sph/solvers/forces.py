@@ -1,0 +1,82 @@
+"""Non-pressure terms and time integration."""
+import math
+
+from ..jit import njit, pnjit, prange
+
+
+@pnjit
+def set_gravity(n, gravity, a):
+    """a_i = g."""
+    for i in prange(n):
+        a[i, 0] = gravity[0]
+        a[i, 1] = gravity[1]
+        a[i, 2] = gravity[2]
+
+
+@pnjit
+def add_viscosity(n, x, v, rho, mass, nu, support, ff_start, ff_index, ff_grad, periodic, period, a):
+    """a_i += 2(d+2) ν Σ_j V_j (v_ij·x_ij)/(|x_ij|² + 0.01h²) ∇W_ij, d = 3, V_j = m/ρ_j."""
+    c = 10.0 * nu
+    eps = 0.01 * support * support
+    for i in prange(n):
+        ax = 0.0
+        ay = 0.0
+        az = 0.0
+        for k in range(ff_start[i], ff_start[i + 1]):
+            j = ff_index[k]
+            dx = x[i, 0] - x[j, 0]
+            dy = x[i, 1] - x[j, 1]
+            dz = x[i, 2] - x[j, 2]
+            if periodic[0]:
+                dx -= period[0] * round(dx / period[0])
+            if periodic[1]:
+                dy -= period[1] * round(dy / period[1])
+            if periodic[2]:
+                dz -= period[2] * round(dz / period[2])
+            vx = (v[i, 0] - v[j, 0]) * dx + (v[i, 1] - v[j, 1]) * dy + (v[i, 2] - v[j, 2]) * dz
+            s = mass / rho[j] * vx / (dx * dx + dy * dy + dz * dz + eps)
+            ax += s * ff_grad[k, 0]
+            ay += s * ff_grad[k, 1]
+            az += s * ff_grad[k, 2]
+        a[i, 0] += c * ax
+        a[i, 1] += c * ay
+        a[i, 2] += c * az
+
+
+@pnjit
+def advance_velocity(n, v, a, dt):
+    """v* = v + Δt a."""
+    for i in prange(n):
+        v[i, 0] += dt * a[i, 0]
+        v[i, 1] += dt * a[i, 1]
+        v[i, 2] += dt * a[i, 2]
+
+
+@pnjit
+def advance_position(n, x, v, dt, periodic, lo, period):
+    """x += Δt v, wrapped into the periodic box on periodic axes."""
+    for i in prange(n):
+        for d in range(3):
+            p = x[i, d] + dt * v[i, d]
+            if periodic[d]:
+                p = lo[d] + (p - lo[d]) % period[d]
+            x[i, d] = p
+
+
+@pnjit
+def speed_squared(n, v, out):
+    """out_i = |v_i|²."""
+    for i in prange(n):
+        out[i] = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
+
+
+@njit
+def serial_max(a, n):
+    """max of a[:n] (0 if empty); NaN propagates."""
+    m = 0.0
+    for i in range(n):
+        if a[i] > m or math.isnan(a[i]):
+            m = a[i]
+            if math.isnan(m):
+                return m
+    return m

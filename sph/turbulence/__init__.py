@@ -1,0 +1,34 @@
+"""Registry of turbulence treatments; 'none' first. A new method = one module + one line here."""
+from ..schema import ConfigError, Key
+from . import none
+
+REGISTRY = {
+    "none": none.MODEL,
+}
+ALIASES = {"ssph": "none"}
+
+
+def canonical(name):
+    """Full method name for a name or alias; ConfigError if unknown."""
+    name = ALIASES.get(name, name)
+    if name not in REGISTRY:
+        allowed = sorted(REGISTRY) + sorted(ALIASES)
+        raise ConfigError(f"turbulence.method: unknown method {name!r}; allowed: {', '.join(allowed)}")
+    return name
+
+
+def param_schema():
+    """Schema of the `turbulence` scene table: the method and every method's parameters."""
+    schema = {"method": Key("str", "none", "turbulence treatment",
+                            choices=list(REGISTRY) + list(ALIASES))}
+    for cls in REGISTRY.values():
+        for key, spec in cls.PARAMS.items():
+            schema[key] = spec
+    return schema
+
+
+def create(table, capacity):
+    """Instantiate the method named in a validated `turbulence` table."""
+    cls = REGISTRY[canonical(table["method"])]
+    params = {k: table[k] for k in cls.PARAMS}
+    return cls(params, capacity)

@@ -1,0 +1,9 @@
+"""No turbulence model: standard SPH (SSPH)."""
+from .base import TurbulenceModel
+
+
+class NoTurbulence(TurbulenceModel):
+    name = "none"
+
+
+MODEL = NoTurbulence
