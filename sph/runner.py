@@ -14,7 +14,7 @@ def run_to_dir(scene, out, threads=None, progress=None, command=None, build=None
     nthreads = set_threads(threads)
     out = Path(out)
     started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
-    rows, timing, summary, sim = run(scene, progress=progress)
+    rows, timing, summary, sim = run(scene, progress=progress, frame_dir=out)
     out.mkdir(parents=True, exist_ok=True)
     io.atomic_write_text(out / "energy.csv", io.csv_text(io.ENERGY_COLUMNS, rows))
     io.atomic_write_text(out / "timing.csv", io.csv_text(io.TIMING_COLUMNS, timing))

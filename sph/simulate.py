@@ -10,6 +10,7 @@ from . import diagnostics, turbulence
 from .kernels import cubic_w
 from .neighbors import CellList, Grid, NeighborList, bounding_box
 from .scenes import build_scene
+from .scenes.emitter import Emitter, kinematic_inflow
 from .solvers import dfsph
 from .solvers.forces import (add_viscosity, advance_position, advance_velocity, serial_max,
                              set_gravity, speed_squared)
@@ -67,7 +68,12 @@ class Simulation:
     def __init__(self, scene):
         self.scene = scene
         built = build_scene(scene)
-        self.st = State(scene, built, capacity=len(built["x"]))
+        r = scene["particle_radius"]
+        self.emitter = Emitter(scene["emitter"], 2 * r) if scene["emitter"]["enabled"] else None
+        extra = self.emitter.capacity(scene["end_time"]) if self.emitter else 0
+        self.st = State(scene, built, capacity=len(built["x"]) + extra)
+        rb = scene["removal_box"]
+        self.removal = (np.array(rb["min"]), np.array(rb["max"])) if rb["enabled"] else None
         self.model = turbulence.create(scene["turbulence"], self.st.capacity)
         self.falling = [(n, b) for n, b in enumerate(scene["boundaries"])
                         if b.get("motion") == "fall"]
@@ -82,8 +88,9 @@ class Simulation:
         self.iteration_sums = {"density": 0, "divergence": 0}
         self.n_emitted = 0
         self.n_removed = 0
-        self.speed_limit = scene["speed_limit"] or 10.0 * self.reference_speed()
         self.update_bodies(0.0)
+        self.emit()
+        self.speed_limit = scene["speed_limit"] or 10.0 * self.reference_speed()
         self.neighbor_search()
         self.compute_density()
         self.st.dt = self.time_step()
@@ -96,7 +103,8 @@ class Simulation:
         g = float(np.linalg.norm(st.gravity))
         H = float(np.ptp(pts[:, 1])) if len(pts) else 0.0
         v0 = float(np.sqrt((st.v[:st.n] ** 2).sum(axis=1).max())) if st.n else 0.0
-        return max(math.sqrt(2 * g * H), v0, 1e-3)
+        u = self.emitter.speed if self.emitter else 0.0
+        return max(math.sqrt(2 * g * H), v0, u, 1e-3)
 
     def update_bodies(self, t):
         """Kinematic solids: y(t) = y0 − ½gt², v = −gt, until the bottom reaches the floor."""
@@ -190,9 +198,50 @@ class Simulation:
 
     def integrate(self):
         st = self.st
+        if self.emitter is not None:
+            e = self.emitter
+            kinematic_inflow(st.n, st.x, st.v, st.kappa_div, st.kappa_density, e.origin, e.hi, e.speed)
         advance_position(st.n, st.x, st.v, st.dt, st.periodic, st.period_lo, st.period)
         st.time += st.dt
         self.update_bodies(st.time)
+        self.remove_outflow()
+        self.emit()
+
+    def remove_outflow(self):
+        """Deactivate fluid particles outside the removal box (stable compaction)."""
+        if self.removal is None:
+            return
+        st = self.st
+        x = st.x[:st.n]
+        inside = np.all((x >= self.removal[0]) & (x <= self.removal[1]), axis=1)
+        if inside.all():
+            return
+        keep = np.flatnonzero(inside)
+        m = len(keep)
+        for a in (st.x, st.v, st.kappa_div, st.kappa_density):
+            a[:m] = a[keep]
+        self.model.permute(keep, m)
+        self.n_removed += st.n - m
+        st.n = m
+
+    def emit(self):
+        """Append the layers due by now, moved on by the time since their emission."""
+        if self.emitter is None:
+            return
+        st, e = self.st, self.emitter
+        for t_k in e.due(st.time):
+            lo, k = st.n, len(e.layer)
+            if lo + k > st.capacity:
+                raise Diverged(f"emitter capacity {st.capacity} exceeded")
+            st.x[lo:lo + k] = e.layer
+            st.x[lo:lo + k, 0] += e.speed * (st.time - t_k)
+            st.v[lo:lo + k] = 0.0
+            st.v[lo:lo + k, 0] = e.speed
+            st.kappa_div[lo:lo + k] = 0.0
+            st.kappa_density[lo:lo + k] = 0.0
+            self.model.reset(lo, lo + k)
+            st.n += k
+            self.n_emitted += k
 
     def check(self):
         """Divergence guard: NaN/inf or a speed above the scene's bound stops the run."""
@@ -239,10 +288,16 @@ class Simulation:
         return row
 
 
-def run(scene, progress=None, log=sys.stderr):
-    """Run a validated scene to its end time. Returns (rows, timing_rows, summary)."""
+def run(scene, progress=None, log=sys.stderr, frame_dir=None):
+    """Run a validated scene to its end time. Returns (rows, timing_rows, summary, sim).
+    With frame_dir and frames.fps > 0, writes frame_dir/frames/*.vtp and frames.json."""
     wall0 = time.perf_counter()
     sim = Simulation(scene)
+    frames = None
+    if frame_dir is not None and scene["frames"]["fps"] > 0:
+        from .frames import FrameWriter
+        frames = FrameWriter(frame_dir, scene["frames"]["fps"])
+        frames.write(sim)
     setup = time.perf_counter() - wall0
     interval = scene["output_interval"]
     end = scene["end_time"]
@@ -263,6 +318,8 @@ def run(scene, progress=None, log=sys.stderr):
                                "wall_time": time.perf_counter() - wall0})
                 while next_out <= sim.st.time + 1e-9 * interval:
                     next_out += interval
+            if frames is not None and frames.due(sim.st.time):
+                frames.write(sim)
             now = time.perf_counter()
             if progress is not None and now - last_log >= progress:
                 last_log = now
@@ -273,6 +330,8 @@ def run(scene, progress=None, log=sys.stderr):
     except Diverged as e:
         status, reason = "diverged", str(e)
         try:
+            if frames is not None:
+                frames.write(sim)
             rows.append(sim.row())
             timing.append({"time": sim.st.time, "step": sim.step_count,
                            "wall_time": time.perf_counter() - wall0})

@@ -1,24 +1,27 @@
 # A column of water at rest in a closed box: after settling, p = ρ0·g·depth.
-# The lattice is centred (first layer d/2 from the walls), so it starts at ρ0.
+# The lattice is wall-fitted: its layers sit 1.1 d from the walls, where an Akinci wall leaves
+# a layer at rest density (the reference's inset placement starts it 6-15 % compressed).
+# The box side 0.608 m = (14 − 1 + 2.2)·d at r = 0.02 m holds 14 layers exactly (5488 particles).
+# The viscosity (0.05 m²/s) damps the settling of the free surface.
 name: hydrostatic
 description: Water column at rest in a closed box
-particle_radius: 0.015
-end_time: 1.5
+particle_radius: 0.02
+end_time: 3.0
 output_interval: 0.05
-viscosity: 0.01
+viscosity: 0.05
 cfl_factor: 0.5
 solver:
-  density_tolerance: 0.0001
+  density_tolerance: 0.001
+  density_max_iterations: 200
 fluid_blocks:
   - type: box
     min: [0.0, 0.0, 0.0]
-    max: [0.6, 0.8, 0.6]
-    placement: centered
+    max: [0.608, 1.2, 0.608]
+    placement: wall_fitted
 boundaries:
   - type: box_walls
     min: [0.0, 0.0, 0.0]
-    max: [0.6, 1.2, 0.6]
+    max: [0.608, 1.6, 0.608]
 scales:
-  ci: {particle_radius: 0.015}
-  default: {particle_radius: 0.015}
-  paper: {particle_radius: 0.01}
+  ci: {particle_radius: 0.02}
+  default: {particle_radius: 0.02}

@@ -1,6 +1,9 @@
 # 2D Taylor–Green vortex, extruded in z, periodic on all axes, no gravity.
 # u = U sin(kx) cos(ky), v = −U cos(kx) sin(ky), k = 2π/L; exact E(t) = E0·exp(−16π²νt/L²)
 # (at ν = 0.01 m²/s, L = 1 m: E(1 s)/E0 = 0.206). The z period holds 8 layers at r = 1/64.
+# DFSPH's clamped pressure (≥ 0) cannot hold the vortex cores' suction: the measured decay is
+# far faster than the exact one (benchmarks/taylor_green.py); solver.allow_tension=true lifts
+# the clamps but then suffers the tensile instability (measured worse).
 name: taylor_green
 description: Periodic Taylor–Green vortex (known viscous decay)
 particle_radius: 0.015625

@@ -20,8 +20,8 @@ def _unique(points, s):
     return points[np.sort(idx)]
 
 
-def box_surface(lo, hi, s, skip_top=False):
-    """The six faces of the box [lo, hi] (five with skip_top: no face at y = hi)."""
+def box_surface(lo, hi, s, skip_top=False, skip_end=False):
+    """The six faces of the box [lo, hi] (skip_top: none at y = hi; skip_end: none at x = hi)."""
     lo = np.asarray(lo, float)
     hi = np.asarray(hi, float)
     L = hi - lo
@@ -30,7 +30,7 @@ def box_surface(lo, hi, s, skip_top=False):
     for axis in range(3):
         u, v = [a for a in range(3) if a != axis]
         for side in (0, 1):
-            if skip_top and axis == 1 and side == 1:
+            if side == 1 and ((skip_top and axis == 1) or (skip_end and axis == 0)):
                 continue
             o = lo.copy()
             o[axis] = hi[axis] if side else lo[axis]
@@ -91,7 +91,8 @@ def sample_shape(shape, s):
     """Boundary points for one validated shape table."""
     t = shape["type"]
     if t == "box_walls":
-        return box_surface(shape["min"], shape["max"], s, skip_top=shape["open_top"])
+        return box_surface(shape["min"], shape["max"], s, skip_top=shape["open_top"],
+                           skip_end=shape["open_end"])
     if t == "box":
         return box_surface(shape["min"], shape["max"], s)
     if t == "sphere":

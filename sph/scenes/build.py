@@ -7,11 +7,19 @@ from ..boundary import boundary_volumes, sample_shape
 from ..schema import ConfigError
 
 
+# Gap (in spacings d) at which a lattice layer beside an Akinci wall sampled at spacing r
+# starts at ρ0 (measured: 1.064 ρ0 at 1.0 d, 0.986 ρ0 at 1.125 d).
+WALL_GAP = 1.1
+
+
 def _axis_points(lo, hi, d, placement):
     L = hi - lo
     if placement == "centered":
         n = max(1, int(round(L / d)))
         return lo + d * (np.arange(n) + 0.5)
+    if placement == "wall_fitted":
+        n = max(1, int(math.floor((L - 2 * WALL_GAP * d) / d + 1e-9)) + 1)
+        return lo + 0.5 * (L - (n - 1) * d) + d * np.arange(n)
     n = max(1, int(round(L / d)) - 1)
     return lo + d * (np.arange(n) + 1.0)
 
@@ -56,7 +64,7 @@ def build_scene(scene):
         vs.append(np.repeat(np.array(blk["velocity"])[None, :], len(p), axis=0))
     x = np.concatenate(xs) if xs else np.zeros((0, 3))
     v = np.concatenate(vs) if vs else np.zeros((0, 3))
-    if len(x) == 0:
+    if len(x) == 0 and not scene["emitter"]["enabled"]:
         raise ConfigError("fluid_blocks: the blocks hold no fluid particle at this particle_radius")
     initial_velocity(scene, x, v)
     pts, body = [], []

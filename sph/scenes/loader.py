@@ -99,8 +99,8 @@ def check_scene(scene):
         if "min" in b and any(lo >= hi for lo, hi in zip(b["min"], b["max"])):
             raise ConfigError(f"{group}.{n}.max: {b['max']} must exceed {group}.{n}.min = {b['min']} "
                               f"on every axis")
-    if not scene["fluid_blocks"]:
-        raise ConfigError("fluid_blocks: the scene has no fluid (give at least one block)")
+    if not scene["fluid_blocks"] and not scene["emitter"]["enabled"]:
+        raise ConfigError("fluid_blocks: the scene has no fluid (give a block or an emitter)")
     per = scene["periodic"]
     for a in range(3):
         if per["axes"][a] and per["max"][a] <= per["min"][a]:

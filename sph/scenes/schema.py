@@ -20,6 +20,8 @@ SOLVER = {
     "divergence_max_iterations": Key("int", 100, "maximum divergence-solve iterations", lo=1,
                                      hi=10000),
     "divergence_solve": Key("bool", True, "run the divergence-free solve"),
+    "allow_tension": Key("bool", False, "let pressure go negative (no clamps): for fully "
+                         "confined or periodic fluid such as Taylor–Green"),
 }
 
 
@@ -48,11 +50,24 @@ def scene_schema():
                            "m/s", lo=0),
         "seed": Key("int", 0, "random seed (reserved; the engine draws no random numbers)", lo=0),
         "solver": SOLVER,
+        "frames": {
+            "fps": Key("float", 0.0, "particle frames (.vtp) per simulated second (0: none)", "1/s",
+                       lo=0, hi=10000),
+        },
         "turbulence": turbulence.param_schema(),
         "periodic": {
             "axes": Key("bools3", [False, False, False], "periodic axes x, y, z"),
             "min": Key("vec3", V0, "periodic box lower corner", "m"),
             "max": Key("vec3", V0, "periodic box upper corner", "m"),
+        },
+        "emitter": {
+            "enabled": Key("bool", False, "inflow window emitting layers along +x"),
+            "origin": Key("vec3", V0, "lower corner of the window (x: its plane)", "m"),
+            "width": Key("float", 1.0, "window extent along z", "m", lo=0, lo_open=True),
+            "height": Key("float", 1.0, "window extent along y", "m", lo=0, lo_open=True),
+            "speed": Key("float", 1.0, "inflow speed U", "m/s", lo=0, lo_open=True),
+            "kinematic_depth": Key("float", 0.0, "depth of the zone where emitted particles move "
+                                   "at U (0: 2h)", "m", lo=0),
         },
         "removal_box": {
             "enabled": Key("bool", False, "remove fluid particles leaving the box"),
@@ -65,8 +80,10 @@ def scene_schema():
                 "max": Key("vec3", V0, "upper corner", "m", required=True),
                 "velocity": Key("vec3", V0, "initial velocity", "m/s"),
                 "placement": Key("str", "inset", "inset: round(L/d)−1 layers one spacing in "
-                                 "(reference); centered: round(L/d) layers at (k+½)d",
-                                 choices=["inset", "centered"]),
+                                 "(reference); centered: round(L/d) layers at (k+½)d (periodic "
+                                 "boxes); wall_fitted: first layer 1.1 d from the faces, where "
+                                 "an Akinci wall leaves it at rest density",
+                                 choices=["inset", "centered", "wall_fitted"]),
             },
             "cylinder": {
                 "center": Key("vec3", V0, "centre of the base", "m", required=True),
@@ -90,6 +107,7 @@ def scene_schema():
                 "min": Key("vec3", V0, "inner lower corner of the container", "m", required=True),
                 "max": Key("vec3", V0, "inner upper corner", "m", required=True),
                 "open_top": Key("bool", False, "no lid"),
+                "open_end": Key("bool", False, "no wall at x = max (an outflow)"),
             },
             "box": dict({
                 "min": Key("vec3", V0, "lower corner of the solid", "m", required=True),

@@ -68,21 +68,23 @@ def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_ind
 
 
 @pnjit
-def divergence_source(n, div, n_neighbors, min_neighbors, source):
-    """Source of the divergence solve: Dρ̂/Dt clamped ≥ 0, zero for sparse particles."""
+def divergence_source(n, div, n_neighbors, min_neighbors, tension, source):
+    """Source of the divergence solve: Dρ̂/Dt clamped ≥ 0 (unless tension), zero for sparse
+    particles."""
     for i in prange(n):
         s = div[i]
-        if s < 0.0 or n_neighbors[i] < min_neighbors:
+        if (s < 0.0 and not tension) or n_neighbors[i] < min_neighbors:
             s = 0.0
         source[i] = s
 
 
 @pnjit
-def density_source(n, rho, density0, dt, div, source):
-    """Source of the density solve: ρ̂_adv − 1 with ρ̂_adv = max(ρ̂ + Δt Dρ̂/Dt, 1)."""
+def density_source(n, rho, density0, dt, div, tension, source):
+    """Source of the density solve: ρ̂_adv − 1 with ρ̂_adv = max(ρ̂ + Δt Dρ̂/Dt, 1) (no clamp
+    with tension)."""
     for i in prange(n):
         r = rho[i] / density0 + dt * div[i]
-        source[i] = r - 1.0 if r > 1.0 else 0.0
+        source[i] = r - 1.0 if (r > 1.0 or tension) else 0.0
 
 
 @pnjit
@@ -111,9 +113,9 @@ def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, fb_start, fb_index
 
 @pnjit
 def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_grad, vol_b,
-                  source, factor, k, error, relax):
+                  source, factor, k, error, relax, tension):
     """(A k)_i = Σ_F V_j (dv_i − dv_j)·∇W_ij + Σ_B V_b dv_i·∇W_ib; residual r = −s − A k;
-    error_i = max(−r, 0); k_i ← max(k_i − relax·α_i·r, 0)."""
+    error_i = max(−r, 0); k_i ← max(k_i − relax·α_i·r, 0). With tension: |r| and no clamp."""
     for i in prange(n):
         s = 0.0
         for m in range(ff_start[i], ff_start[i + 1]):
@@ -124,9 +126,13 @@ def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, fb_start, fb_index, f
             s += vol_b[fb_index[m]] * (dv[i, 0] * fb_grad[m, 0] + dv[i, 1] * fb_grad[m, 1]
                                        + dv[i, 2] * fb_grad[m, 2])
         r = -source[i] - s
-        error[i] = -r if r < 0.0 else 0.0
         kn = k[i] - relax * factor[i] * r
-        k[i] = kn if kn > 0.0 else 0.0
+        if tension:
+            error[i] = abs(r)
+            k[i] = kn
+        else:
+            error[i] = -r if r < 0.0 else 0.0
+            k[i] = kn if kn > 0.0 else 0.0
 
 
 @njit
@@ -152,13 +158,12 @@ def add_scaled(n, v, dv, scale):
 
 @pnjit
 def scale_into(n, src, scale, dst):
-    """dst = max(scale·src, 0)."""
+    """dst = scale·src."""
     for i in prange(n):
-        x = scale * src[i]
-        dst[i] = x if x > 0.0 else 0.0
+        dst[i] = scale * src[i]
 
 
-def jacobi_solve(st, source, k, tolerance, min_iter, max_iter):
+def jacobi_solve(st, source, k, tolerance, min_iter, max_iter, tension):
     """Iterate k until the average error ≤ tolerance; leaves dv for the final k in st.dv.
     Returns (iterations, average error, max error) of the last checked iterate."""
     n = st.n
@@ -169,7 +174,7 @@ def jacobi_solve(st, source, k, tolerance, min_iter, max_iter):
         pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
                           st.vol_b, st.dv)
         jacobi_update(n, st.vol, st.dv, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
-                      st.vol_b, source, st.factor, k, st.error, 0.5)
+                      st.vol_b, source, st.factor, k, st.error, 0.5, tension)
         it += 1
         avg, mx = serial_mean_max(st.error, n)
         if it >= min_iter and avg <= tolerance:
@@ -185,10 +190,11 @@ def divergence_solve(st, p):
     ff, fb = st.ff, st.fb
     velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
                         st.vol_b, st.v_b, st.div)
-    divergence_source(n, st.div, st.n_neighbors, 20, st.source)
+    divergence_source(n, st.div, st.n_neighbors, 20, p["allow_tension"], st.source)
     scale_into(n, st.kappa_div, 0.5 * st.dt, st.k)
     it, avg, mx = jacobi_solve(st, st.source, st.k, p["divergence_tolerance"] / st.dt,
-                               p["divergence_min_iterations"], p["divergence_max_iterations"])
+                               p["divergence_min_iterations"], p["divergence_max_iterations"],
+                               p["allow_tension"])
     add_scaled(n, st.v, st.dv, 1.0)
     scale_into(n, st.k, 1.0 / st.dt, st.kappa_div)
     return it, avg * st.dt, mx * st.dt
@@ -201,10 +207,11 @@ def density_solve(st, p):
     dt = st.dt
     velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
                         st.vol_b, st.v_b, st.div)
-    density_source(n, st.rho, st.density0, dt, st.div, st.source)
+    density_source(n, st.rho, st.density0, dt, st.div, p["allow_tension"], st.source)
     scale_into(n, st.kappa_density, 0.5 * dt * dt, st.k)
     it, avg, mx = jacobi_solve(st, st.source, st.k, p["density_tolerance"],
-                               p["density_min_iterations"], p["density_max_iterations"])
+                               p["density_min_iterations"], p["density_max_iterations"],
+                               p["allow_tension"])
     add_scaled(n, st.v, st.dv, 1.0 / dt)
     scale_into(n, st.k, 1.0 / (dt * dt), st.kappa_density)
     return it, avg, mx

@@ -1,0 +1,57 @@
+"""Particle frames as VTK PolyData (.vtp, readable by ParaView and pyvista), written atomically."""
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .io import atomic_write_text
+
+
+def _save_polydata(path, points, arrays):
+    import pyvista as pv
+    mesh = pv.PolyData(np.ascontiguousarray(points, dtype=np.float32))
+    for name, a in arrays.items():
+        mesh.point_data[name] = np.ascontiguousarray(a, dtype=np.float32)
+    tmp = path.with_name(f".{path.stem}.tmp{os.getpid()}.vtp")
+    mesh.save(str(tmp), binary=True)
+    os.replace(tmp, path)
+
+
+class FrameWriter:
+    """Fluid particles (speed, vorticity and ω magnitudes) and solids every 1/fps seconds."""
+
+    def __init__(self, out_dir, fps):
+        self.dir = Path(out_dir) / "frames"
+        self.dir.mkdir(parents=True, exist_ok=True)
+        self.fps = fps
+        self.index = []
+        self.next_time = 0.0
+        self.static_solids = None
+
+    def due(self, t):
+        return t >= self.next_time - 1e-9 / self.fps
+
+    def write(self, sim):
+        st = sim.st
+        n = st.n
+        k = len(self.index)
+        from .operators import difference_curl
+        ff, fb = st.ff, st.fb
+        difference_curl(n, st.mass, st.rho, st.v, ff.start, ff.index, ff.grad, False, st.density0,
+                        st.vol_b, st.v_b, fb.start, fb.index, fb.grad, st.curl)
+        om = sim.model.omega
+        fluid = f"fluid_{k:05d}.vtp"
+        _save_polydata(self.dir / fluid, st.x[:n], {
+            "speed": np.linalg.norm(st.v[:n], axis=1),
+            "vorticity": np.linalg.norm(st.curl[:n], axis=1),
+            "omega": np.linalg.norm(om[:n], axis=1) if om is not None else np.zeros(n),
+        })
+        if sim.falling or self.static_solids is None:
+            solids = f"solids_{k:05d}.vtp" if sim.falling else "solids_static.vtp"
+            _save_polydata(self.dir / solids, st.xb, {"body": st.body.astype(np.float32)})
+            self.static_solids = solids
+        self.index.append({"time": st.time, "fluid": fluid, "solids": self.static_solids})
+        atomic_write_text(self.dir / "frames.json", json.dumps(self.index, indent=1) + "\n")
+        while self.next_time <= st.time + 1e-9 / self.fps:
+            self.next_time += 1.0 / self.fps

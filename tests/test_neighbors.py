@@ -1,0 +1,80 @@
+"""Counting-sort grid + CSR neighbour lists against an O(N²) brute force."""
+import numpy as np
+import pytest
+
+from sph.neighbors import CellList, Grid, NeighborList
+
+
+def naive_neighbors(xq, xs, h, periodic, period, exclude_self):
+    out = []
+    for i, p in enumerate(xq):
+        d = p - xs
+        for a in range(3):
+            if periodic[a]:
+                d[:, a] -= period[a] * np.rint(d[:, a] / period[a])
+        r2 = (d * d).sum(axis=1)
+        js = np.flatnonzero(r2 < h * h)
+        if exclude_self:
+            js = js[js != i]
+        out.append(sorted(js.tolist()))
+    return out
+
+
+def csr_sets(nl, nq):
+    return [sorted(nl.index[nl.start[i]:nl.start[i + 1]].tolist()) for i in range(nq)]
+
+
+def search(xq, xs, h, periodic=(False,) * 3, lo=None, hi=None, exclude_self=True):
+    allp = np.concatenate([xq, xs])
+    lo = allp.min(axis=0) - h if lo is None else np.asarray(lo, float)
+    hi = allp.max(axis=0) + h if hi is None else np.asarray(hi, float)
+    period = np.where(periodic, hi - lo, 0.0)
+    grid = Grid(lo, hi, h, periodic, period)
+    cells = CellList(len(xs))
+    cells.build(grid, xs, len(xs))
+    nl = NeighborList(len(xq), h)
+    nl.build(xq, len(xq), xs, cells, exclude_self)
+    return nl, period
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_random_points_match_brute_force(seed):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(0, 1, (600, 3))
+    h = 0.12
+    nl, _ = search(x, x, h)
+    assert csr_sets(nl, len(x)) == naive_neighbors(x, x, h, (False,) * 3, None, True)
+
+
+def test_lattice_points_and_cross_set_match_brute_force():
+    d = 0.05
+    g = np.arange(10) * d
+    X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
+    x = np.stack([X.ravel(), Y.ravel(), Z.ravel()], axis=1)
+    nl, _ = search(x, x, 2 * d)
+    assert csr_sets(nl, len(x)) == naive_neighbors(x, x, 2 * d, (False,) * 3, None, True)
+    rng = np.random.default_rng(3)
+    xs = rng.uniform(-0.1, 0.6, (300, 3))
+    nl2, _ = search(x, xs, 2 * d, exclude_self=False)
+    assert csr_sets(nl2, len(x)) == naive_neighbors(x, xs, 2 * d, (False,) * 3, None, False)
+
+
+@pytest.mark.parametrize("periodic", [(True, True, True), (True, False, True)])
+def test_periodic_matches_brute_force_minimum_image(periodic):
+    rng = np.random.default_rng(5)
+    lo, hi = np.zeros(3), np.array([1.0, 0.8, 0.45])
+    x = rng.uniform(lo, hi, (500, 3))
+    h = 0.14
+    nl, period = search(x, x, h, periodic, lo, hi)
+    assert csr_sets(nl, len(x)) == naive_neighbors(x, x, h, periodic, period, True)
+    # the kernel gradient per pair is antisymmetric: ∇W_ij = −∇W_ji
+    for i in range(0, 500, 37):
+        for k in range(nl.start[i], nl.start[i + 1]):
+            j = nl.index[k]
+            kk = nl.start[j] + list(nl.index[nl.start[j]:nl.start[j + 1]]).index(i)
+            assert np.allclose(nl.grad[k], -nl.grad[kk], rtol=1e-12, atol=0)
+
+
+def test_short_periodic_axis_is_rejected():
+    with pytest.raises(ValueError, match="periodic axis"):
+        Grid([0, 0, 0], [1, 1, 0.2], 0.1, (False, False, True), [0, 0, 0.2])

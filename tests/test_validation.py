@@ -1,0 +1,81 @@
+"""Validation scenes with known answers (issue 2): hydrostatic column, dam break, Taylor–Green."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sph.scenes import load_scene
+from sph.simulate import run
+
+
+def test_hydrostatic_column_settles_to_hydrostatic_pressure():
+    scene = load_scene("hydrostatic", [("end_time", 3.0)])
+    rows, _, summary, sim = run(scene)
+    assert summary["status"] == "completed"
+    st = sim.st
+    n = st.n
+    assert n >= 5000
+    last = rows[-1]
+    g = 9.81
+    # average density error of the last solve within the solver tolerance
+    assert last["density_error_avg"] <= scene["solver"]["density_tolerance"]
+    x = st.x[:n]
+    y = x[:, 1]
+    p = st.density0 * st.kappa_density[:n]          # κ = p/ρ0
+    core = np.all((x[:, [0, 2]] > 2 * st.support) & (x[:, [0, 2]] < 0.608 - 2 * st.support), axis=1)
+    H = y[core].max() + st.radius                   # free surface of the core columns
+    assert last["max_speed"] < 0.01 * math.sqrt(g * H)
+    bulk = core & (y > 0.15 * H) & (y < 0.7 * H)
+    slope, p_floor = np.polyfit(y[bulk], p[bulk], 1)
+    assert abs(-slope - st.density0 * g) < 0.05 * st.density0 * g
+    assert abs(p_floor - st.density0 * g * H) < 0.05 * st.density0 * g * H
+
+
+def test_dam_break_energy_containment_and_front():
+    scene = load_scene("dam_break", [("scale", "ci"), ("end_time", 0.8)])
+    from sph import diagnostics
+    from sph.simulate import Simulation
+    sim = Simulation(scene)
+    st = sim.st
+    e = diagnostics.energies(st, None)
+    e0 = e["kinetic_energy"] + e["potential_energy"]
+    fronts = [st.x[:st.n, 0].max()]
+    worst = 0.0
+    while st.time < scene["end_time"]:
+        sim.step()
+        e = diagnostics.energies(st, None)
+        worst = max(worst, (e["kinetic_energy"] + e["potential_energy"] - e0) / e0)
+        fronts.append(st.x[:st.n, 0].max())
+    assert worst <= 0.005
+    x = st.x[:st.n]
+    assert np.all(x >= [-2.0, 0.0, -0.75]) and np.all(x <= [2.0, 3.0, 0.75])
+    # the front advances monotonically until it reaches the far wall (x = 2 m)
+    f = np.array(fronts)
+    reach = np.argmax(f > 2.0 - 4 * st.radius) if np.any(f > 2.0 - 4 * st.radius) else len(f)
+    assert np.all(np.diff(f[:reach]) >= -1e-9)
+    assert f[-1] > -0.95 + 1.0          # it has moved at least 1 m
+
+
+def test_taylor_green_never_gains_energy_over_the_exact_decay():
+    scene = load_scene("taylor_green", [("scale", "ci"), ("end_time", 0.4)])
+    rows, _, summary, _ = run(scene)
+    d = pd.DataFrame(rows)
+    nu = scene["viscosity"]
+    exact = d.kinetic_energy[0] * np.exp(-16 * math.pi ** 2 * nu * d.time)
+    # SPH only adds dissipation: the energy stays below the exact viscous decay (1 % slack for
+    # the lattice's initial density error) and never rises. benchmarks/taylor_green.py reports
+    # the measured E_sim/E_exact at t = 1 s for two resolutions.
+    assert summary["status"] == "completed"
+    assert (d.kinetic_energy / exact).max() < 1.01
+    assert np.all(np.diff(d.kinetic_energy) <= 1e-9 * d.kinetic_energy[0])
+
+
+def test_energy_csv_is_bitwise_identical_for_one_and_two_threads(cli, tmp_path):
+    args = ["run", "dam_break", "--set", "scale=ci", "--set", "end_time=0.15", "--quiet"]
+    r1 = cli(args + ["--out", str(tmp_path / "t1"), "--threads", "1"])
+    r2 = cli(args + ["--out", str(tmp_path / "t2"), "--threads", "2"])
+    assert r1.returncode == 0 and r2.returncode == 0, r1.stderr + r2.stderr
+    a = (tmp_path / "t1" / "energy.csv").read_bytes()
+    b = (tmp_path / "t2" / "energy.csv").read_bytes()
+    assert len(a.splitlines()) > 5 and a == b
