@@ -19,13 +19,14 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--end-time", type=float, default=1.0)
     ap.add_argument("--threads", type=int, default=None)
-    ap.add_argument("--tension", action="store_true", help="also run solver.allow_tension=true")
+    ap.add_argument("--clamped", action="store_true",
+                    help="also run with the free-surface clamps (solver.allow_tension=false)")
     a = ap.parse_args()
     set_threads(a.threads)
     lines = ["| scale | r (m) | n_fluid | allow_tension | E_sim/E_exact at t_end | steps | loop s |",
              "|---|---|---|---|---|---|---|"]
     for scale in ("ci", "fine"):
-        for tension in ([False, True] if a.tension else [False]):
+        for tension in ([True, False] if a.clamped else [True]):
             sc = load_scene("taylor_green", [("scale", scale), ("end_time", a.end_time),
                                              ("solver.allow_tension", tension)])
             rows, _, s, _ = run(sc)

@@ -33,6 +33,7 @@ class FrameWriter:
         return t >= self.next_time - 1e-9 / self.fps
 
     def write(self, sim):
+        sim.refresh_lists()
         st = sim.st
         n = st.n
         k = len(self.index)

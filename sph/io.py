@@ -15,6 +15,8 @@ ENERGY_COLUMNS = [
     "density_error_avg", "density_error_max", "max_speed", "mean_neighbors",
 ]
 TIMING_COLUMNS = ["time", "step", "wall_time"]
+_UMASK = os.umask(0)
+os.umask(_UMASK)
 
 
 def atomic_write_bytes(path, data):
@@ -23,6 +25,7 @@ def atomic_write_bytes(path, data):
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.fchmod(fd, 0o666 & ~_UMASK)           # mkstemp makes 0600; give the usual mode
         with os.fdopen(fd, "wb") as f:
             f.write(data)
             f.flush()

@@ -75,14 +75,15 @@ def count_neighbors(xq, nq, xs, cell_start, cell_particles, origin, cell, dims,
                     gy %= dims[1]
                 elif gy < 0 or gy >= dims[1]:
                     continue
-                for oz in range(-1, 2):
-                    gz = cz + oz
+                base = (gx * dims[1] + gy) * dims[2]
+                for seg in range(3 if periodic[2] else 1):
                     if periodic[2]:
-                        gz %= dims[2]
-                    elif gz < 0 or gz >= dims[2]:
-                        continue
-                    c = (gx * dims[1] + gy) * dims[2] + gz
-                    for s in range(cell_start[c], cell_start[c + 1]):
+                        c0 = base + (cz + seg - 1) % dims[2]
+                        c1 = c0
+                    else:                  # cells cz-1..cz+1 are contiguous in the sort
+                        c0 = base + max(cz - 1, 0)
+                        c1 = base + min(cz + 1, dims[2] - 1)
+                    for s in range(cell_start[c0], cell_start[c1 + 1]):
                         j = cell_particles[s]
                         if exclude_self and j == i:
                             continue
@@ -116,14 +117,15 @@ def fill_neighbors(xq, nq, xs, cell_start, cell_particles, origin, cell, dims,
                     gy %= dims[1]
                 elif gy < 0 or gy >= dims[1]:
                     continue
-                for oz in range(-1, 2):
-                    gz = cz + oz
+                base = (gx * dims[1] + gy) * dims[2]
+                for seg in range(3 if periodic[2] else 1):
                     if periodic[2]:
-                        gz %= dims[2]
-                    elif gz < 0 or gz >= dims[2]:
-                        continue
-                    c = (gx * dims[1] + gy) * dims[2] + gz
-                    for s in range(cell_start[c], cell_start[c + 1]):
+                        c0 = base + (cz + seg - 1) % dims[2]
+                        c1 = c0
+                    else:                  # cells cz-1..cz+1 are contiguous in the sort
+                        c0 = base + max(cz - 1, 0)
+                        c1 = base + min(cz + 1, dims[2] - 1)
+                    for s in range(cell_start[c0], cell_start[c1 + 1]):
                         j = cell_particles[s]
                         if exclude_self and j == i:
                             continue
@@ -140,6 +142,23 @@ def fill_neighbors(xq, nq, xs, cell_start, cell_particles, origin, cell, dims,
                             grad[k, 1] = f * dy
                             grad[k, 2] = f * dz
                             k += 1
+
+
+@njit
+def identity(a, n):
+    for i in range(n):
+        a[i] = i
+
+
+@njit
+def permute_rows(a, order, n, scratch):
+    """a[:n] = a[order[:n]] (rows), through scratch."""
+    for i in range(n):
+        for c in range(a.shape[1]):
+            scratch[i, c] = a[order[i], c]
+    for i in range(n):
+        for c in range(a.shape[1]):
+            a[i, c] = scratch[i, c]
 
 
 @njit
@@ -194,17 +213,23 @@ class Grid:
 
 
 class CellList:
-    """Points sorted into a Grid's cells."""
+    """Points sorted into a Grid's cells (cell_particles: indices in cell order)."""
 
     def __init__(self, capacity):
         self.cell_particles = np.zeros(max(capacity, 1), dtype=np.int64)
         self.grid = None
+        self.cell_start = np.zeros(1, dtype=np.int64)
 
     def build(self, grid, x, n):
         self.grid = grid
-        self.cell_start = np.zeros(grid.ncells + 1, dtype=np.int64)
+        if self.cell_start.shape[0] != grid.ncells + 1:
+            self.cell_start = np.zeros(grid.ncells + 1, dtype=np.int64)
         build_cells(x, n, grid.origin, grid.cell, grid.dims, grid.periodic,
                     self.cell_start, self.cell_particles)
+
+    def mark_sorted(self, n):
+        """The points were permuted into cell order: cell_particles becomes the identity."""
+        identity(self.cell_particles, n)
 
 
 class NeighborList:
@@ -218,7 +243,7 @@ class NeighborList:
         self.nnz = 0
 
     def _alloc(self, nnz_cap):
-        self.index = np.zeros(nnz_cap, dtype=np.int64)
+        self.index = np.zeros(nnz_cap, dtype=np.int32)
         self.w = np.zeros(nnz_cap)
         self.grad = np.zeros((nnz_cap, 3))
 

@@ -8,8 +8,9 @@ import numpy as np
 
 from . import diagnostics, turbulence
 from .kernels import cubic_w
-from .neighbors import CellList, Grid, NeighborList, bounding_box
+from .neighbors import CellList, Grid, NeighborList, bounding_box, permute_rows
 from .scenes import build_scene
+from .scenes.build import WALL_GAP
 from .scenes.emitter import Emitter, kinematic_inflow
 from .solvers import dfsph
 from .solvers.forces import (add_viscosity, advance_position, advance_velocity, serial_max,
@@ -107,11 +108,13 @@ class Simulation:
         return max(math.sqrt(2 * g * H), v0, u, 1e-3)
 
     def update_bodies(self, t):
-        """Kinematic solids: y(t) = y0 − ½gt², v = −gt, until the bottom reaches the floor."""
+        """Kinematic solids: y(t) = y0 − ½gt², v = −gt, until the bottom is 2.2 d above the floor
+        (room for one layer of water at rest density, which a sampled solid cannot expel),
+        then at rest."""
         st = self.st
         g = -st.gravity[1]
         for (n, b), sel in zip(self.falling, self.falling_sel):
-            drop = max(b["min"][1] - b["floor"], 0.0)
+            drop = max(b["min"][1] - (b["floor"] + 2 * WALL_GAP * st.spacing), 0.0)
             t_stop = math.sqrt(2 * drop / g) if g > 0 else math.inf
             tt = min(t, t_stop)
             st.xb[sel, 1] = st.x0_b[sel, 1] - 0.5 * g * tt * tt
@@ -142,6 +145,8 @@ class Simulation:
             self.grid = Grid(blo, bhi, h, st.periodic, st.period)
             moving = True
         self.cells_f.build(self.grid, st.x, st.n)
+        self.sort_by_cell()
+        self.lists_current = True
         st.ff.build(st.x, st.n, st.x, self.cells_f, True)
         if len(st.xb):
             if moving:
@@ -150,6 +155,20 @@ class Simulation:
         else:
             st.fb.start[:st.n + 1] = 0
             st.fb.nnz = 0
+
+    def sort_by_cell(self):
+        """Permute every per-particle array (method state included) into cell order, so that
+        neighbour loops read memory nearly in sequence."""
+        st = self.st
+        n = st.n
+        order = self.cells_f.cell_particles[:n]
+        for a in (st.x, st.v):
+            permute_rows(a, order, n, st.dv)
+        col = st.tmp[0].reshape(-1, 1)
+        for a in (st.kappa_div, st.kappa_density):
+            permute_rows(a.reshape(-1, 1), order, n, col)
+        self.model.permute(order, n)
+        self.cells_f.mark_sorted(n)
 
     def compute_density(self):
         st = self.st
@@ -223,6 +242,7 @@ class Simulation:
         self.model.permute(keep, m)
         self.n_removed += st.n - m
         st.n = m
+        self.lists_current = False
 
     def emit(self):
         """Append the layers due by now, moved on by the time since their emission."""
@@ -242,6 +262,7 @@ class Simulation:
             self.model.reset(lo, lo + k)
             st.n += k
             self.n_emitted += k
+            self.lists_current = False
 
     def check(self):
         """Divergence guard: NaN/inf or a speed above the scene's bound stops the run."""
@@ -275,10 +296,17 @@ class Simulation:
             T[name] += b - a
         self.step_count += 1
 
+    def refresh_lists(self):
+        """Neighbour lists and densities for output after particles were emitted or removed."""
+        if not self.lists_current:
+            self.neighbor_search()
+            self.compute_density()
+
     def row(self):
         """One row of energy.csv for the current state."""
         st = self.st
         t0 = time.perf_counter()
+        self.refresh_lists()
         e = diagnostics.energies(st, self.model.omega)
         self.timers["diagnostics"] += time.perf_counter() - t0
         row = {"time": st.time, "n_fluid": st.n, "n_emitted": self.n_emitted,

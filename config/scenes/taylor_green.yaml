@@ -1,9 +1,9 @@
 # 2D Taylor–Green vortex, extruded in z, periodic on all axes, no gravity.
 # u = U sin(kx) cos(ky), v = −U cos(kx) sin(ky), k = 2π/L; exact E(t) = E0·exp(−16π²νt/L²)
 # (at ν = 0.01 m²/s, L = 1 m: E(1 s)/E0 = 0.206). The z period holds 8 layers at r = 1/64.
-# DFSPH's clamped pressure (≥ 0) cannot hold the vortex cores' suction: the measured decay is
-# far faster than the exact one (benchmarks/taylor_green.py); solver.allow_tension=true lifts
-# the clamps but then suffers the tensile instability (measured worse).
+# The vortex cores need suction: with DFSPH's free-surface clamps (pressure ≥ 0) the measured
+# energy rose to 65× the exact decay by t = 0.4 s (an instability), so this periodic box lifts
+# the clamps (solver.allow_tension); it then stays below the exact decay (benchmarks/taylor_green.py).
 name: taylor_green
 description: Periodic Taylor–Green vortex (known viscous decay)
 particle_radius: 0.015625
@@ -12,6 +12,8 @@ output_interval: 0.02
 gravity: [0.0, 0.0, 0.0]
 viscosity: 0.01
 cfl_factor: 0.5
+solver:
+  allow_tension: true
 periodic:
   axes: [true, true, true]
   min: [0.0, 0.0, 0.0]

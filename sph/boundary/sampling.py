@@ -94,7 +94,16 @@ def sample_shape(shape, s):
         return box_surface(shape["min"], shape["max"], s, skip_top=shape["open_top"],
                            skip_end=shape["open_end"])
     if t == "box":
-        return box_surface(shape["min"], shape["max"], s)
+        # a solid block: nested shells r apart down to one support deep, so a fast particle
+        # that crosses the surface still meets boundary density (no tunnelling)
+        lo, hi = np.asarray(shape["min"], float), np.asarray(shape["max"], float)
+        shells = []
+        for k in range(5):
+            a, b = lo + k * s, hi - k * s
+            if np.any(b - a < s):
+                break
+            shells.append(box_surface(a, b, s))
+        return np.concatenate(shells)
     if t == "sphere":
         return sphere(shape["center"], shape["radius"], s)
     if t == "hemisphere":

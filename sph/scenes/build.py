@@ -18,8 +18,8 @@ def _axis_points(lo, hi, d, placement):
         n = max(1, int(round(L / d)))
         return lo + d * (np.arange(n) + 0.5)
     if placement == "wall_fitted":
-        n = max(1, int(math.floor((L - 2 * WALL_GAP * d) / d + 1e-9)) + 1)
-        return lo + 0.5 * (L - (n - 1) * d) + d * np.arange(n)
+        n = max(1, int(math.floor((L - 2 * WALL_GAP * d) / d + 1e-6)) + 1)
+        return lo + WALL_GAP * d + d * np.arange(n)
     n = max(1, int(round(L / d)) - 1)
     return lo + d * (np.arange(n) + 1.0)
 
@@ -34,10 +34,11 @@ def fluid_lattice(block, d):
     c, R, H = np.array(block["center"]), block["radius"], block["height"]
     n = int(math.floor(R / d))
     g = d * (np.arange(-n, n + 1))
-    ys = _axis_points(c[1], c[1] + H, d, "inset")
+    ys = _axis_points(c[1], c[1] + H, d, "wall_fitted")
     X, Y, Z = np.meshgrid(g, ys, g, indexing="ij")
     p = np.stack([X.ravel() + c[0], Y.ravel(), Z.ravel() + c[2]], axis=1)
-    keep = (p[:, 0] - c[0]) ** 2 + (p[:, 2] - c[2]) ** 2 <= (R - 0.5 * d) ** 2
+    # keep the lattice WALL_GAP·d inside the lateral surface (where a wall leaves it at ρ0)
+    keep = (p[:, 0] - c[0]) ** 2 + (p[:, 2] - c[2]) ** 2 <= (R - WALL_GAP * d) ** 2
     return p[keep]
 
 

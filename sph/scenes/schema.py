@@ -6,7 +6,8 @@ V0 = [0.0, 0.0, 0.0]
 _motion = {
     "motion": Key("str", "static", "static, or fall: y(t) = y0 − ½gt² until the floor",
                   choices=["static", "fall"]),
-    "floor": Key("float", 0.0, "height where a falling solid's bottom stops", "m"),
+    "floor": Key("float", 0.0, "floor height: a falling solid's bottom stops 2.2 d above it "
+                 "(one layer of water at rest density)", "m"),
 }
 
 SOLVER = {

@@ -163,6 +163,18 @@ def scale_into(n, src, scale, dst):
         dst[i] = scale * src[i]
 
 
+@njit
+def remove_mean(a, n):
+    """a[:n] -= mean(a[:n]) (serial): with tension in a periodic box the constant mode of the
+    source cannot be satisfied (A has constants in its null space), so it is projected out."""
+    s = 0.0
+    for i in range(n):
+        s += a[i]
+    m = s / n if n > 0 else 0.0
+    for i in range(n):
+        a[i] -= m
+
+
 def jacobi_solve(st, source, k, tolerance, min_iter, max_iter, tension):
     """Iterate k until the average error ≤ tolerance; leaves dv for the final k in st.dv.
     Returns (iterations, average error, max error) of the last checked iterate."""
@@ -170,6 +182,8 @@ def jacobi_solve(st, source, k, tolerance, min_iter, max_iter, tension):
     ff, fb = st.ff, st.fb
     it = 0
     avg = mx = 0.0
+    if tension and st.periodic.all():
+        remove_mean(source, n)
     while it < max_iter:
         pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
                           st.vol_b, st.dv)

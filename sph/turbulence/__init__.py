@@ -1,11 +1,13 @@
 """Registry of turbulence treatments; 'none' first. A new method = one module + one line here."""
 from ..schema import ConfigError, Key
-from . import none
+from . import micropolar, none, velocity_correction
 
 REGISTRY = {
     "none": none.MODEL,
+    "micropolar": micropolar.MODEL,
+    "velocity_correction": velocity_correction.MODEL,
 }
-ALIASES = {"ssph": "none"}
+ALIASES = {"ssph": "none", "mp": "micropolar", "vc": "velocity_correction"}
 
 
 def canonical(name):

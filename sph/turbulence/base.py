@@ -21,9 +21,9 @@ class TurbulenceModel:
             self.omega[lo:hi] = 0.0
 
     def permute(self, order, n):
-        """Reorder per-particle state: new i <- old order[i] for i < n."""
+        """Reorder per-particle state: new i <- old order[i] for i < n (order has length n)."""
         if self.omega is not None:
-            self.omega[:n] = self.omega[order]
+            self.omega[:n] = self.omega[order[:n]]
 
     def state_arrays(self):
         """Arrays to checkpoint."""

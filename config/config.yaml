@@ -1,0 +1,92 @@
+# The default study (issue 5): the paper's two scenes at `default` scale, SSPH (`none`),
+# velocity correction (VC) and micropolar (MP) on the paper's parameter grid.
+#   snakemake --cores 2                      -> results/report/index.html
+#   snakemake --cores 2 --configfile config/paper.yaml   (the paper's scale)
+# Every key is checked against workflows/schemas/config.schema.yaml before any job starts
+# (unknown keys and bad values stop the run, naming the key); scene keys are checked by the
+# sph scene schema (`python -m sph --help`). --configfile merges over this file: tables merge
+# key by key, lists (scenes, grid, extra_runs, ...) are replaced whole. SI units.
+
+scale: default            # scene preset of every study run (each scene file's `scales`)
+threads: 1                # Numba threads per simulation job: on 2 cores, 2 jobs × 1 thread
+                          # finish sooner than 1 job × 2 threads (bitwise-identical results)
+missing_methods: error    # error | skip: a method the engine does not register stops the run
+                          # (error) or is listed as "not run" in the report (skip)
+
+scenes:                   # each scene gets the `none` run and the whole grid
+  - name: hemisphere_tunnel           # Figure 1; claims 2-3
+    overrides: {}                     # dotted scene keys for every run of it (e.g. end_time: 4.0)
+  - name: falling_blocks              # Figures 4-5; claims 4-5
+    overrides: {}
+
+grid:                     # per method, each turbulence key's values; the runs are the product.
+                          # α = 0 and ν_t = 0 are the `none` run, not extra runs.
+  - method: velocity_correction
+    params:
+      relax_factor: [0.2, 0.4, 0.6]          # α, eq. 7
+      profile: [free_vortex]                # eq. 10 profile (METHODS.md §3, ambiguity A)
+  - method: micropolar
+    params:
+      transfer_coefficient: [0.2, 0.4, 0.6]  # ν_t (ζ and Θ⁻¹ at the scene's defaults)
+
+extra_runs:               # single runs beyond the grid
+  - scene: falling_blocks               # the printed eq. 10 against the free-vortex reading
+    method: velocity_correction
+    params: {relax_factor: 0.4, profile: literal}
+
+figures:
+  tunnel_scene: hemisphere_tunnel       # Figure 1, claims 2-3
+  blocks_scene: falling_blocks          # Figures 4-5, claims 4-5, the VC profile comparison
+  compare:                              # the runs Figures 4-5 compare with none: the pair the
+    velocity_correction: {relax_factor: 0.4, profile: free_vortex}   # paper calls equally
+    micropolar: {transfer_coefficient: 0.2}                           # violent (claim 3)
+  profiles_relax_factor: 0.4            # α of the free_vortex / literal comparison
+  dpi: 110
+
+renders:                  # pyvista off screen (Mesa EGL); placeholders with the reason if not
+  enabled: true
+  figure1_time: null      # s; null = the last frame
+  figure4_times: [0.8, 1.6, 3.2]        # s; the nearest stored frame is drawn
+  window_size: [480, 320] # pixels per panel
+  point_size: 4.0         # sphere size, pixels
+  speed_max: null         # m/s, top of the colour map; null = 99th percentile over the panels
+  view: [1.0, 0.9, 1.6]   # camera direction (from the scene's centre towards the camera)
+  zoom: 1.3               # after fitting the walls (or, without walls, the fluid) in the panel
+  timeout: 600            # s for the render subprocess
+
+checks:
+  identity:               # claim 1: VC α = 0 and MP ν_t = 0 against none, byte for byte
+    enabled: true
+    scene: dam_break
+    scale: ci
+    overrides: {end_time: 0.3}
+  radius:                 # claim 7 (eq. 5): SSPH's loss of rigid-rotation energy vs radius r
+    enabled: true
+    scene: rotating_cylinder
+    scale: default
+    radii: [0.04, 0.03, 0.02]            # m
+    overrides: {end_time: 1.0}
+
+claims:                   # thresholds that turn the numbers into hold / does not hold
+  window_start: 0.5       # claims 2-3: means over the run after this fraction of its duration
+  similar_ratio: 1.5      # claim 3: "about as violent" = enstrophy ratio within [1/1.5, 1.5]
+  peak_time: [1.3, 1.9]   # claim 4: s, window for VC's kinetic-energy maximum ("near 1.6 s")
+  late_fraction: 0.25     # claim 5: the last quarter of the run is "late time"
+  min_late_start: 2.5     # claim 5: s; a late window starting earlier is not measurable
+  rest_ratio: 3.0         # claim 5: VC decays like SSPH if its late mean E_kin <= 3 × SSPH's
+  equilibrium_ratio: 3.0  # claim 5: MP stays in motion if its late mean E_kin >= 3 × SSPH's
+  equilibrium_slope: -0.1 #          and d(ln E_kin)/dt over the late window >= -0.1 1/s
+  negligible_cost: 0.1    # claim 6: VC's extra time per fluid-particle step <= 10 % of SSPH's
+
+references:               # `snakemake --cores 2 update_references` rewrites reports/reference/
+  scale: ci               # from these runs; tests/test_regression_energy.py reruns and compares
+  dir: reports/reference
+  scenes:
+    - {name: dam_break, overrides: {end_time: 0.2}}        # ~45 steps, 4096 particles
+    - {name: hydrostatic, overrides: {end_time: 0.097, output_interval: 0.01}}  # 25 steps of 4 ms, 5488 particles
+    - {name: taylor_green, overrides: {end_time: 0.04}}    # ~8 steps, 8192 particles (periodic)
+    - {name: rotating_cylinder, overrides: {end_time: 0.1}}
+  methods:
+    - {method: none}
+    - {method: velocity_correction, params: {relax_factor: 0.4}}
+    - {method: micropolar, params: {transfer_coefficient: 0.2}}

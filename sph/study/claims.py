@@ -1,0 +1,391 @@
+"""The paper's claims (METHODS.md §6), each judged from the study's numbers.
+
+Every claim gets a verdict — holds, does not hold, not measurable — and the numbers it rests
+on. The thresholds are the config's `claims` table (defaults in the workflow schema). A claim
+made of several parts does not hold if any measured part fails, and is not measurable if a
+part could not be measured and none failed.
+"""
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .plan import PRIMARY, SHORT, compare_runs, fmt_value, grid_series
+
+HOLDS, FAILS, NA = "holds", "does not hold", "not measurable"
+
+CLAIMS = {
+    1: ("α = 0 and ν_t = 0 equal SSPH.", "identity check"),
+    2: ("Turbulence grows with α and with ν_t (hemisphere tunnel: enstrophy and free-surface "
+        "roughness).", "Figure 1, enstrophy grid"),
+    3: ("VC at α = 0.4 looks about as violent as MP at ν_t = 0.2.", "Figure 1"),
+    4: ("Falling blocks: MP and VC both carry more kinetic energy than SSPH; VC has a large "
+        "peak near t = 1.6 s.", "Figure 5"),
+    5: ("Late time: MP settles into a dynamic equilibrium whose kinetic energy does not "
+        "decay; VC decays to rest like SSPH.", "Figure 5"),
+    6: ("VC costs negligible extra time per step (against MP's).", "cost table"),
+    7: ("Rotational energy lost by SSPH grows with particle radius (eq. 5).", "radius check"),
+}
+
+
+def combine(parts):
+    verdicts = [p["verdict"] for p in parts]
+    if not parts:
+        return NA
+    if FAILS in verdicts:
+        return FAILS
+    if NA in verdicts:
+        return NA
+    return HOLDS
+
+
+def part(name, verdict, evidence):
+    return {"name": name, "verdict": verdict, "evidence": evidence}
+
+
+class Data:
+    """The tables, indexed by run path."""
+
+    def __init__(self, plan, energy, runs, surface, results):
+        self.plan, self.results = plan, Path(results)
+        self.energy = {p: g.sort_values("time") for p, g in energy.groupby("path")}
+        self.runs = {r["path"]: r for r in runs.to_dict("records") if isinstance(r["path"], str)
+                     and r["path"]}
+        self.surface = {p: g.sort_values("time") for p, g in surface.groupby("path")} \
+            if len(surface) else {}
+
+    def status(self, run):
+        return self.runs.get(run.path, {}).get("status", "missing") if run else "not planned"
+
+    def series(self, run):
+        if run is None:
+            return None
+        return self.energy.get(run.path)
+
+    def note(self, run):
+        row = self.runs.get(run.path, {})
+        if row.get("status") == "diverged":
+            return f" [{run.label} diverged at t = {row.get('end_time_reached', math.nan):.3g} s]"
+        return ""
+
+
+def specific_enstrophy(df, row):
+    """½⟨|∇×v|²⟩ over the fluid (1/s²): the enstrophy column per unit fluid mass."""
+    mass = float(row.get("density0") or 1000.0) * (2 * float(row["particle_radius"])) ** 3
+    return df["enstrophy"] / (df["n_fluid"].clip(lower=1) * mass)
+
+
+def late_mean(t, y, start):
+    """Mean of y over t ≥ start, skipping NaN rows (the engine writes NaN enstrophy for a row
+    taken right after an emitted layer appears)."""
+    m = (t >= start - 1e-12) & np.isfinite(y)
+    return float(np.mean(y[m])) if m.any() else math.nan
+
+
+def monotone(values):
+    return all(b > a for a, b in zip(values, values[1:]))
+
+
+def fmt(x, digits=3):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "n/a"
+    return f"{x:.{digits}g}"
+
+
+def evaluate(plan, energy, runs, surface, results):
+    data = Data(plan, energy, runs, surface, results)
+    cfg = plan.config
+    judged = [claim1(data), claim2(data, cfg), claim3(data, cfg), claim4(data, cfg),
+              claim5(data, cfg), claim6(data, cfg), claim7(data, cfg)]
+    out = []
+    for n, parts in enumerate(judged, start=1):
+        out.append({"id": n, "claim": CLAIMS[n][0], "figure": CLAIMS[n][1],
+                    "verdict": combine(parts), "parts": parts,
+                    "evidence": "; ".join(f"{p['name']}: {p['evidence']}" for p in parts)})
+    return out
+
+
+# --- 1: identity ---------------------------------------------------------------------------
+
+def claim1(data):
+    plan = data.plan
+    idc = plan.config["checks"]["identity"]
+    if not idc["enabled"]:
+        return [part("identity check", NA, "checks.identity is disabled")]
+    base = plan.baseline(idc["scene"], group="identity")
+    parts = []
+    for method, (key, sym) in PRIMARY.items():
+        name = f"{SHORT[method]} {sym} = 0"
+        run = plan.find("identity", idc["scene"], method, **{key: 0.0})
+        if run is None or base is None or data.status(run) == "missing" or \
+                data.status(base) == "missing":
+            parts.append(part(name, NA, f"{SHORT[method]} not run in this build"))
+            continue
+        a = (data.results / base.path / "energy.csv").read_bytes()
+        b = (data.results / run.path / "energy.csv").read_bytes()
+        if a == b:
+            n = len(a.splitlines()) - 1
+            parts.append(part(name, HOLDS, f"energy.csv identical byte for byte to none's "
+                                           f"({n} rows, {idc['scene']})"))
+        else:
+            ea, eb = data.series(base), data.series(run)
+            k = min(len(ea), len(eb))
+            ka, kb = ea["kinetic_energy"].to_numpy()[:k], eb["kinetic_energy"].to_numpy()[:k]
+            rel = float(np.max(np.abs(ka - kb)) / max(np.max(np.abs(ka)), 1e-300))
+            parts.append(part(name, FAILS, f"energy.csv differs from none's; max |ΔE_kin| / "
+                                           f"max E_kin = {fmt(rel)}"))
+    return parts
+
+
+# --- 2, 3: turbulence grows / equally violent ----------------------------------------------
+
+def _window_metrics(data, run, start_frac):
+    """(specific enstrophy mean, roughness mean or nan) over t ≥ start_frac·T of the run."""
+    df = data.series(run)
+    if df is None or not len(df):
+        return math.nan, math.nan
+    row = data.runs[run.path]
+    t = df["time"].to_numpy()
+    start = start_frac * float(row.get("end_time") or t[-1])
+    ens = late_mean(t, specific_enstrophy(df, row).to_numpy(), start)
+    s = data.surface.get(run.path)
+    rough = math.nan
+    if s is not None and len(s):
+        rough = late_mean(s["time"].to_numpy(), s["roughness"].to_numpy(), start)
+    return ens, rough
+
+
+def claim2(data, cfg):
+    scene = cfg["figures"]["tunnel_scene"]
+    w = cfg["claims"]["window_start"]
+    parts = []
+    for method, (key, sym) in PRIMARY.items():
+        series = grid_series(data.plan, scene, method)
+        series = [(v, r) for v, r in series if data.series(r) is not None]
+        name = f"{SHORT[method]} ({scene})"
+        if len(series) < 2 or all(v == 0 for v, _ in series):
+            parts.append(part(name, NA, f"fewer than two {SHORT[method]} runs with "
+                                        f"{sym} ≥ 0 finished"))
+            continue
+        m = [_window_metrics(data, r, w) for _, r in series]
+        vals = ", ".join(fmt_value(v) for v, _ in series)
+        ens = [a for a, _ in m]
+        ok_e = monotone(ens)
+        ev = f"{sym} = {vals}: ½⟨|∇×v|²⟩ for t ≥ {w:g}·T = " + ", ".join(fmt(x) for x in ens) \
+             + " 1/s²"
+        notes = "".join(data.note(r) for _, r in series)
+        rough = [b for _, b in m]
+        if all(math.isfinite(x) for x in rough):
+            ok_r = monotone(rough)
+            ev += "; surface roughness = " + ", ".join(fmt(1e3 * x) for x in rough) + " mm"
+            verdict = HOLDS if ok_e and ok_r else FAILS
+            if ok_e != ok_r:
+                ev += f" (enstrophy {'rises' if ok_e else 'does not rise'}, roughness " \
+                      f"{'rises' if ok_r else 'does not rise'})"
+        else:
+            ev += "; roughness not measurable (no frames)"
+            verdict = HOLDS if ok_e else FAILS
+        parts.append(part(name, verdict, ev + notes))
+    return parts
+
+
+def claim3(data, cfg):
+    scene = cfg["figures"]["tunnel_scene"]
+    w, x = cfg["claims"]["window_start"], cfg["claims"]["similar_ratio"]
+    _, mp, vc = compare_runs(data.plan, scene)
+    if vc is None or mp is None or data.series(vc) is None or data.series(mp) is None:
+        return [part(f"VC vs MP ({scene})", NA, "the compared VC or MP run is missing "
+                                                "(figures.compare)")]
+    ev, mv = _window_metrics(data, vc, w), _window_metrics(data, mp, w)
+    parts = []
+    ratio = ev[0] / mv[0] if mv[0] > 0 else math.nan
+    ok = math.isfinite(ratio) and 1 / x <= ratio <= x
+    parts.append(part(f"enstrophy {vc.label} / {mp.label}", HOLDS if ok else FAILS,
+                      f"{fmt(ev[0])} / {fmt(mv[0])} 1/s² = {fmt(ratio)} (similar: within "
+                      f"[{fmt(1 / x)}, {fmt(x)}])" + data.note(vc) + data.note(mp)))
+    if math.isfinite(ev[1]) and math.isfinite(mv[1]) and mv[1] > 0:
+        rr = ev[1] / mv[1]
+        okr = 1 / x <= rr <= x
+        parts.append(part("roughness ratio", HOLDS if okr else FAILS,
+                          f"{fmt(1e3 * ev[1])} / {fmt(1e3 * mv[1])} mm = {fmt(rr)}"))
+    return parts
+
+
+# --- 4, 5: falling blocks energy ------------------------------------------------------------
+
+def claim4(data, cfg):
+    scene = cfg["figures"]["blocks_scene"]
+    lo, hi = cfg["claims"]["peak_time"]
+    none, mp, vc = compare_runs(data.plan, scene)
+    if none is None or data.series(none) is None:
+        return [part("energy", NA, f"no finished none run of {scene}")]
+    base = data.series(none)
+    e0 = float(np.mean(base["kinetic_energy"]))
+    parts = []
+    for run, short in ((mp, "MP"), (vc, "VC")):
+        if run is None or data.series(run) is None:
+            parts.append(part(f"{short} > SSPH", NA, f"no finished {short} run of {scene}"))
+            continue
+        e = float(np.mean(data.series(run)["kinetic_energy"]))
+        parts.append(part(f"{run.label} > SSPH", HOLDS if e > e0 else FAILS,
+                          f"time-mean E_kin {fmt(e)} J vs SSPH {fmt(e0)} J "
+                          f"(×{fmt(e / e0 if e0 > 0 else math.nan)})" + data.note(run)))
+    if vc is None or data.series(vc) is None:
+        parts.append(part("VC peak", NA, f"no finished VC run of {scene}"))
+    else:
+        df = data.series(vc)
+        t, ek = df["time"].to_numpy(), df["kinetic_energy"].to_numpy()
+        if t[-1] < hi:
+            parts.append(part("VC peak", NA, f"the run ends at {fmt(t[-1])} s, before the "
+                                              f"peak window [{lo:g}, {hi:g}] s closes"))
+        else:
+            i = int(np.argmax(ek))
+            peak0 = float(base["kinetic_energy"].max())
+            ok = lo <= t[i] <= hi and ek[i] > peak0
+            parts.append(part("VC peak", HOLDS if ok else FAILS,
+                              f"max E_kin {fmt(ek[i])} J at t = {fmt(t[i])} s (window "
+                              f"[{lo:g}, {hi:g}] s); SSPH's max {fmt(peak0)} J"))
+    return parts
+
+
+def _late(df, frac):
+    t, e = df["time"].to_numpy(), df["kinetic_energy"].to_numpy()
+    start = t[-1] * (1 - frac)
+    m = t >= start - 1e-12
+    mean = float(np.mean(e[m]))
+    slope = math.nan
+    if m.sum() >= 3 and np.all(e[m] > 0):
+        slope = float(np.polyfit(t[m], np.log(e[m]), 1)[0])
+    return start, mean, slope
+
+
+def claim5(data, cfg):
+    c = cfg["claims"]
+    scene = cfg["figures"]["blocks_scene"]
+    none, mp, vc = compare_runs(data.plan, scene)
+    if none is None or data.series(none) is None:
+        return [part("late time", NA, f"no finished none run of {scene}")]
+    start, e0, _ = _late(data.series(none), c["late_fraction"])
+    if start < c["min_late_start"]:
+        return [part("late time", NA, f"the late window starts at {fmt(start)} s, before "
+                                      f"{c['min_late_start']:g} s (run too short)")]
+    parts = []
+    if mp is None or data.series(mp) is None:
+        parts.append(part("MP equilibrium", NA, "no finished MP run"))
+    else:
+        _, em, sm = _late(data.series(mp), c["late_fraction"])
+        ok = em >= c["equilibrium_ratio"] * e0 and math.isfinite(sm) and \
+            sm >= c["equilibrium_slope"]
+        parts.append(part(f"{mp.label} equilibrium", HOLDS if ok else FAILS,
+                          f"late mean E_kin {fmt(em)} J = ×{fmt(em / e0 if e0 > 0 else math.nan)} "
+                          f"SSPH's (needs ≥ ×{c['equilibrium_ratio']:g}); d ln E/dt = {fmt(sm)} 1/s "
+                          f"(needs ≥ {c['equilibrium_slope']:g})" + data.note(mp)))
+    if vc is None or data.series(vc) is None:
+        parts.append(part("VC decays", NA, "no finished VC run"))
+    else:
+        _, ev, sv = _late(data.series(vc), c["late_fraction"])
+        ok = ev <= c["rest_ratio"] * e0
+        parts.append(part(f"{vc.label} decays", HOLDS if ok else FAILS,
+                          f"late mean E_kin {fmt(ev)} J = ×{fmt(ev / e0 if e0 > 0 else math.nan)} "
+                          f"SSPH's {fmt(e0)} J (needs ≤ ×{c['rest_ratio']:g}); "
+                          f"d ln E/dt = {fmt(sv)} 1/s" + data.note(vc)))
+    return parts
+
+
+# --- 6: cost ---------------------------------------------------------------------------------
+
+def turbulence_phase(row):
+    """The per-phase column that holds the turbulence model's time."""
+    return "phase_turbulence_us" if _finite(row.get("phase_turbulence_us")) else \
+        "phase_non_pressure_us"
+
+
+def _finite(x):
+    try:
+        return math.isfinite(float(x))
+    except (TypeError, ValueError):
+        return False
+
+
+def extra_cost(data, run):
+    """Extra time per step of run's turbulence phase over its scene's none run, as a fraction
+    of the step: p_run/(T_run − p_run) − p_none/(T_none − p_none), where p is the phase's and
+    T the whole step's time per fluid-particle step. Dividing each run by its own remaining
+    step time cancels a machine slowed down by other jobs (runs share the cores)."""
+    base = data.plan.baseline(run.scene)
+    if base is None or base.path not in data.runs or run.path not in data.runs:
+        return math.nan
+    b, r = data.runs[base.path], data.runs[run.path]
+    col = turbulence_phase(r)
+
+    def share(row):
+        phases = [float(v) for k, v in row.items() if k.startswith("phase_") and _finite(v)]
+        p = float(row[col]) if _finite(row.get(col)) else math.nan
+        rest = sum(phases) - p
+        return p / rest if rest > 0 else math.nan
+
+    return share(r) - share(b)
+
+
+def claim6(data, cfg):
+    limit = cfg["claims"]["negligible_cost"]
+    per = {}
+    for run in data.plan.study():
+        if run.method in ("velocity_correction", "micropolar"):
+            x = extra_cost(data, run)
+            if math.isfinite(x):
+                per.setdefault(run.method, []).append((x, run))
+    if "velocity_correction" not in per:
+        return [part("VC cost", NA, "no finished VC run with a none run of the same scene")]
+    xs = per["velocity_correction"]
+    worst = max(xs, key=lambda t: t[0])
+    phase = turbulence_phase(data.runs[worst[1].path])[len("phase_"):-len("_us")]
+    ev = (f"VC's {phase} phase adds {fmt(100 * np.median([x for x, _ in xs]))} % (median), "
+          f"{fmt(100 * worst[0])} % (worst, {worst[1].scene} {worst[1].label}) to the rest of "
+          f"the step, over SSPH's share, in {len(xs)} runs (negligible: ≤ {100 * limit:g} %)")
+    if "micropolar" in per:
+        ev += f"; MP adds {fmt(100 * np.median([x for x, _ in per['micropolar']]))} % (median)"
+    else:
+        ev += "; MP not measured"
+    return [part("VC cost", HOLDS if worst[0] <= limit else FAILS, ev)]
+
+
+# --- 7: radius --------------------------------------------------------------------------------
+
+def claim7(data, cfg):
+    rad = cfg["checks"]["radius"]
+    if not rad["enabled"]:
+        return [part("radius check", NA, "checks.radius is disabled")]
+    pts, bad = [], []
+    for run in data.plan.group("radius"):
+        df = data.series(run)
+        if df is None:
+            continue
+        if data.status(run) != "completed":
+            bad.append(f"r = {fmt_value(dict(run.overrides)['particle_radius'])} m "
+                       f"{data.status(run)}" + data.note(run))
+            continue
+        r = float(data.runs[run.path]["particle_radius"])
+        e = df["kinetic_energy"].to_numpy()
+        loss = 1 - e[-1] / e[0] if e[0] > 0 else math.nan
+        pts.append((r, loss, float(df["time"].iloc[-1]), run))
+    if len(pts) < 2:
+        return [part("radius check", NA, "fewer than two completed radius runs"
+                     + (" (" + "; ".join(bad) + ")" if bad else ""))]
+    pts.sort(key=lambda p: p[0])
+    losses = [p[1] for p in pts]
+    ok = monotone(losses)
+    ev = ", ".join(f"r = {fmt(p[0])} m: {fmt(100 * p[1])} %" for p in pts)
+    ev = f"SSPH's E_kin lost by t = {fmt(pts[0][2])} s ({rad['scene']}): " + ev
+    if all(l > 0 for l in losses):
+        slope = float(np.polyfit(np.log([p[0] for p in pts]), np.log(losses), 1)[0])
+        ev += f"; loss ∝ r^{fmt(slope, 2)} (eq. 5: r²)"
+    if bad:
+        ev += "; left out: " + "; ".join(bad)
+    return [part("loss vs radius", HOLDS if ok else FAILS, ev)]
+
+
+def evaluate_files(plan, energy_csv, runs_csv, surface_csv, results):
+    return evaluate(plan, pd.read_csv(energy_csv), pd.read_csv(runs_csv),
+                    pd.read_csv(surface_csv), results)

@@ -1,0 +1,238 @@
+"""Matplotlib figures of the study (Agg, one style file, PNGs written atomically).
+
+Each function takes the plan, the collected tables and an output path; a figure whose
+runs are missing still gets a PNG that says what is missing, so the report never breaks.
+"""
+import io as _io
+import math
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from .. import io  # noqa: E402
+from .plan import PRIMARY, SHORT, compare_runs, grid_series  # noqa: E402
+
+QUANTITY = {"kinetic_energy": ("kinetic energy E_kin", "J"),
+            "enstrophy": ("enstrophy Σ ½m|∇×v|²", "kg/s²"),
+            "rotational_energy": ("stored rotational energy Σ ½m r²|ω|²", "J"),
+            "potential_energy": ("potential energy", "J")}
+METHOD_COLOR = {"none": "#333333", "micropolar": "#1f77b4", "velocity_correction": "#d62728"}
+
+
+def use_style(path):
+    if path:
+        plt.style.use(str(path))
+
+
+def save(fig, path, dpi=None):
+    buf = _io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    plt.close(fig)
+    io.atomic_write_bytes(path, buf.getvalue())
+
+
+def _runs(etab):
+    return {p: g.sort_values("time") for p, g in etab.groupby("path")}
+
+
+def _status(runs_tab):
+    return {r["path"]: r for r in runs_tab.to_dict("records") if isinstance(r.get("path"), str)}
+
+
+def _empty(ax, text):
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, wrap=True,
+            fontsize=9, color="0.4")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _plot(ax, df, row, label, quantity="kinetic_energy", **kw):
+    """One run's curve; a diverged run is labelled, ends in ×, and does not set the y range."""
+    diverged = row is not None and row.get("status") == "diverged"
+    if diverged:
+        label += f" (diverged at {row.get('end_time_reached', math.nan):.2g} s)"
+    line, = ax.plot(df["time"], df[quantity], label=label, **kw)
+    if diverged:
+        ax.plot(df["time"].iloc[-1:], df[quantity].iloc[-1:], "x", color=line.get_color(), ms=7)
+    else:
+        y = df[quantity].to_numpy(dtype=float)
+        lo, hi = getattr(ax, "_sph_ylim", (np.inf, -np.inf))
+        ax._sph_ylim = (min(lo, np.nanmin(y)), max(hi, np.nanmax(y)))
+    return line
+
+
+def _clip(*axes):
+    """Fit the y range to the runs that did not diverge (a blow-up would flatten the rest)."""
+    for ax in axes:
+        lim = getattr(ax, "_sph_ylim", None)
+        if lim and np.isfinite(lim).all():
+            lo, hi = lim
+            pad = 0.08 * (hi - lo) if hi > lo else max(abs(hi), 1.0) * 0.1
+            ax.set_ylim(lo - pad, hi + 3 * pad)
+
+
+def figure5(plan, etab, runs_tab, out, dpi=None):
+    """Falling blocks: kinetic energy over time, none vs MP vs VC (the compared pair)."""
+    scene = plan.config["figures"]["blocks_scene"]
+    series, status = _runs(etab), _status(runs_tab)
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    drawn = 0
+    for run in compare_runs(plan, scene):
+        if run is None or run.path not in series:
+            continue
+        _plot(ax, series[run.path], status.get(run.path), run.label,
+              color=METHOD_COLOR.get(run.method))
+        drawn += 1
+    if not drawn:
+        _empty(ax, f"no finished runs of {scene}")
+    else:
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("fluid kinetic energy (J)")
+        ax.legend()
+        _clip(ax)
+    ax.set_title(f"Figure 5: kinetic energy of the fluid, {scene}")
+    save(fig, out, dpi)
+
+
+def grid(plan, etab, runs_tab, scene, quantity, out, dpi=None):
+    """One panel per method: the quantity over time for each grid value (0 = none)."""
+    series, status = _runs(etab), _status(runs_tab)
+    name, unit = QUANTITY[quantity]
+    methods = list(PRIMARY)
+    fig, axes = plt.subplots(1, len(methods), figsize=(7.6, 3.4), sharey=True)
+    for ax, method in zip(np.atleast_1d(axes), methods):
+        key, sym = PRIMARY[method]
+        pts = [(v, r) for v, r in grid_series(plan, scene, method) if r.path in series]
+        vmax = max([v for v, _ in pts] + [1e-9])
+        cmap = plt.get_cmap("viridis")
+        for v, r in pts:
+            _plot(ax, series[r.path], status.get(r.path), f"{sym} = {v:g}" +
+                  (" (none)" if r.method == "none" else ""), quantity,
+                  color=cmap(0.85 * v / vmax) if r.method != "none" else "#333333")
+        ax.set_title(f"{SHORT[method]}: {scene}")
+        if len(pts) <= 1:
+            _empty(ax, f"no {SHORT[method]} runs finished" if not pts else
+                   f"only the none run: {SHORT[method]} not run")
+            if pts:
+                ax.legend()
+            continue
+        ax.set_xlabel("time (s)")
+        ax.legend()
+    _clip(*np.atleast_1d(axes))
+    np.atleast_1d(axes)[0].set_ylabel(f"{name} ({unit})")
+    save(fig, out, dpi)
+
+
+def profiles(plan, etab, runs_tab, out, dpi=None):
+    """VC's two readings of eq. 10 (free_vortex, literal) at one α, with none, on the blocks."""
+    scene = plan.config["figures"]["blocks_scene"]
+    alpha = plan.config["figures"]["profiles_relax_factor"]
+    series, status = _runs(etab), _status(runs_tab)
+    runs = [plan.baseline(scene)] + [plan.find("study", scene, "velocity_correction",
+                                               relax_factor=alpha, profile=p)
+                                     for p in ("free_vortex", "literal")]
+    fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.4))
+    styles = ["-", "-", "--"]
+    colors = ["#333333", "#d62728", "#ff7f0e"]
+    for ax, q in zip(axes, ("kinetic_energy", "enstrophy")):
+        drawn = 0
+        for run, ls, c in zip(runs, styles, colors):
+            if run is not None and run.path in series:
+                _plot(ax, series[run.path], status.get(run.path), run.label, q, color=c, ls=ls)
+                drawn += 1
+        if drawn:
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel(f"{QUANTITY[q][0]} ({QUANTITY[q][1]})")
+            ax.legend()
+            _clip(ax)
+        else:
+            _empty(ax, "no runs")
+    fig.suptitle(f"VC profile (eq. 10): free vortex vs literal, α = {alpha:g}, {scene}")
+    save(fig, out, dpi)
+
+
+def cost(plan, runs_tab, out, dpi=None):
+    """Stacked bars: µs per fluid-particle step by phase, every finished study run."""
+    rows = runs_tab[(runs_tab["group"] == "study") & runs_tab["status"].isin(
+        ["completed", "diverged"])]
+    phases = [c for c in runs_tab.columns if c.startswith("phase_") and c.endswith("_us")]
+    fig, ax = plt.subplots(figsize=(7.6, max(2.4, 0.28 * len(rows) + 1.2)))
+    if not len(rows):
+        _empty(ax, "no finished study runs")
+    else:
+        labels = [f"{r.scene}: {r.label}" + (" (diverged)" if r.status == "diverged" else "")
+                  for r in rows.itertuples()]
+        y = np.arange(len(rows))
+        left = np.zeros(len(rows))
+        cmap = plt.get_cmap("tab10")
+        for n, p in enumerate(phases):
+            vals = rows[p].fillna(0).to_numpy(dtype=float)
+            ax.barh(y, vals, left=left, color=cmap(n % 10),
+                    label=p[len("phase_"):-len("_us")].replace("_", " "))
+            left += vals
+        ax.set_yticks(y, labels)
+        ax.invert_yaxis()
+        ax.set_xlabel("µs per fluid-particle step (wall time, by phase)")
+        ax.legend(ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.18 - 0.6 / max(len(rows), 1)))
+    ax.set_title("Cost per fluid-particle step")
+    save(fig, out, dpi)
+
+
+def radius(plan, etab, runs_tab, out, dpi=None):
+    """Claim 7: E_kin/E_kin(0) of SSPH's rigid rotation at each particle radius; loss vs r."""
+    series = _runs(etab)
+    runs = [r for r in plan.group("radius") if r.path in series]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(7.6, 3.2))
+    if not runs:
+        _empty(a, "no radius runs")
+        _empty(b, "")
+    else:
+        pts = []
+        for run in runs:
+            df = series[run.path]
+            rr = dict(run.overrides).get("particle_radius")
+            e = df["kinetic_energy"].to_numpy()
+            a.plot(df["time"], e / e[0], label=f"r = {rr:g} m")
+            pts.append((rr, 1 - e[-1] / e[0]))
+        a.set_xlabel("time (s)")
+        a.set_ylabel("E_kin / E_kin(0)")
+        a.legend()
+        pts.sort()
+        r, loss = np.array(pts).T
+        b.plot(r, 100 * loss, "o-", color="#333333", label="SSPH")
+        if np.all(loss > 0):
+            guide = loss[-1] * (r / r[-1]) ** 2
+            b.plot(r, 100 * guide, ":", color="0.5", label="∝ r² (eq. 5)")
+            b.set_xscale("log")
+            b.set_yscale("log")
+        b.set_xlabel("particle radius r (m)")
+        b.set_ylabel("energy lost (%)")
+        b.legend()
+    fig.suptitle(f"Rigid rotation ({plan.config['checks']['radius']['scene']}): SSPH's energy loss")
+    save(fig, out, dpi)
+
+
+def make_all(plan, energy_csv, runs_csv, outs, style=None, dpi=None):
+    """Every matplotlib figure; outs: name -> path (names as in figures.smk)."""
+    use_style(style)
+    etab, runs_tab = pd.read_csv(energy_csv), pd.read_csv(runs_csv)
+    study = etab[etab["group"] == "study"] if len(etab) else etab
+    for name, path in outs.items():
+        if name == "figure5":
+            figure5(plan, study, runs_tab, path, dpi)
+        elif name.startswith(("grid_ke__", "grid_ens__")):
+            kind, scene = name.split("__", 1)
+            quantity = "kinetic_energy" if kind == "grid_ke" else "enstrophy"
+            grid(plan, study, runs_tab, scene, quantity, path, dpi)
+        elif name == "profiles":
+            profiles(plan, study, runs_tab, path, dpi)
+        elif name == "cost":
+            cost(plan, runs_tab, path, dpi)
+        elif name == "radius":
+            radius(plan, etab[etab["group"] == "radius"] if len(etab) else etab, runs_tab,
+                   path, dpi)
+        else:
+            raise ValueError(f"unknown figure {name!r}")

@@ -1,0 +1,267 @@
+"""The study's runs, from the workflow config (validated against workflows/schemas/).
+
+A run is (scene, method, turbulence params, scene overrides) and lives in a directory
+results/<group path>/<scene>/<method>/<tag>/ where tag names the params, e.g.
+``relax_factor=0.4,profile=free_vortex`` (keys sorted) or ``baseline`` for `none`.
+Study runs go to runs/, the checks (claims 1 and 7) to checks/<name>/, the reference
+curves to checks/reference/.
+"""
+import copy
+from dataclasses import dataclass, field
+
+from ..schema import ConfigError
+
+# The swept parameter of each method: (turbulence key, symbol) — the x of the grid figures.
+PRIMARY = {"velocity_correction": ("relax_factor", "α"),
+           "micropolar": ("transfer_coefficient", "ν_t")}
+GROUP_DIRS = {"study": "runs", "identity": "checks/identity", "radius": "checks/radius",
+              "reference": "checks/reference"}
+
+
+@dataclass
+class Run:
+    group: str                 # study | identity | radius | reference
+    scene: str
+    method: str                # canonical method name
+    params: dict               # turbulence key -> value
+    overrides: list = field(default_factory=list)   # [(dotted scene key, value)], in order
+    tag: str = ""
+
+    @property
+    def path(self):
+        """Directory relative to the results root."""
+        return f"{GROUP_DIRS[self.group]}/{self.scene}/{self.method}/{self.tag}"
+
+    @property
+    def label(self):
+        """Short human label: 'none', 'VC α=0.4 (literal)', 'MP ν_t=0.2'."""
+        return run_label(self.method, self.params)
+
+    def scene_overrides(self):
+        """Every (dotted key, value) given to load_scene, the turbulence params last."""
+        return list(self.overrides) + [(f"turbulence.{k}", v) for k, v in sorted(self.params.items())]
+
+    def as_dict(self):
+        return {"group": self.group, "scene": self.scene, "method": self.method,
+                "params": dict(self.params), "overrides": [list(kv) for kv in self.overrides],
+                "tag": self.tag, "path": self.path, "label": self.label}
+
+    @classmethod
+    def from_dict(cls, d):
+        return cls(d["group"], d["scene"], d["method"], dict(d["params"]),
+                   [tuple(kv) for kv in d["overrides"]], d["tag"])
+
+
+SHORT = {"none": "none", "velocity_correction": "VC", "micropolar": "MP"}
+
+
+def fmt_value(v):
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, (int, float)):
+        return f"{v:g}"
+    return str(v)
+
+
+def make_tag(method, params, extra=()):
+    items = [f"{k}={fmt_value(v)}" for k, v in sorted(params.items())] + list(extra)
+    if not items:
+        return "baseline"
+    tag = ",".join(items)
+    bad = set(tag) & set("/ \t\n\\'\"")
+    if bad:
+        raise ConfigError(f"params {params!r}: values may not contain {''.join(sorted(bad))!r}")
+    return tag
+
+
+def run_label(method, params):
+    name = SHORT.get(method, method)
+    if not params:
+        return name
+    key, sym = PRIMARY.get(method, (None, None))
+    parts = []
+    if key in params:
+        parts.append(f"{sym}={fmt_value(params[key])}")
+    rest = [fmt_value(v) if k == "profile" else f"{k}={fmt_value(v)}"
+            for k, v in sorted(params.items()) if k != key]
+    text = name + (" " + " ".join(parts) if parts else "")
+    if rest:
+        text += " (" + ", ".join(rest) + ")"
+    return text
+
+
+def _product(params):
+    combos = [{}]
+    for key, values in params.items():
+        values = values if isinstance(values, list) else [values]
+        combos = [dict(c, **{key: v}) for c in combos for v in values]
+    return combos
+
+
+def _dotted(overrides):
+    return [(k, copy.deepcopy(v)) for k, v in (overrides or {}).items()]
+
+
+@dataclass
+class Plan:
+    runs: dict                 # path -> Run (insertion order = report order)
+    skipped: list              # [{scene, method, params, reason, where}]
+    config: dict
+
+    def study(self, scene=None):
+        return [r for r in self.runs.values() if r.group == "study"
+                and (scene is None or r.scene == scene)]
+
+    def group(self, name):
+        return [r for r in self.runs.values() if r.group == name]
+
+    def find(self, group, scene, method, **params):
+        """The run of group/scene/method whose params include the given ones (first match)."""
+        for r in self.runs.values():
+            if r.group == group and r.scene == scene and r.method == method and \
+                    all(_same(r.params.get(k), v) for k, v in params.items()):
+                return r
+        return None
+
+    def baseline(self, scene, group="study"):
+        return self.find(group, scene, "none")
+
+
+def _same(a, b):
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+        return abs(a - b) <= 1e-12 * max(1.0, abs(a), abs(b))
+    return a == b
+
+
+def build_plan(config, check=True):
+    """Every run of the study (config already schema-validated, defaults filled).
+
+    check: load each run's scene (scale preset, overrides, method params) now, so that a bad
+    scene key or value stops the workflow before any job starts; the message names the
+    config entry. Methods the engine does not register stop it too, unless
+    missing_methods is 'skip' (they are then listed in plan.skipped and in the report).
+    """
+    from .. import turbulence
+    runs, skipped = {}, []
+    skip_missing = config["missing_methods"] == "skip"
+
+    def add(group, scene, method, params, overrides, where, extra_tag=()):
+        try:
+            canon = turbulence.canonical(method)
+        except ConfigError as e:
+            # reference curves are made for the methods this build has (the manifest says
+            # which); the study itself follows missing_methods
+            if skip_missing or group == "reference":
+                skipped.append({"group": group, "scene": scene, "method": method,
+                                "params": params, "where": where,
+                                "reason": f"method {method!r} is not registered in this build"})
+                return None
+            raise ConfigError(f"{where}: {e}") from None
+        if canon == "none":
+            params = {}
+        run = Run(group, scene, canon, dict(params), list(overrides),
+                  make_tag(canon, params, extra_tag))
+        if run.path in runs:
+            return runs[run.path]
+        if check:
+            _check_run(run, where)
+        runs[run.path] = run
+        return run
+
+    scale = [("scale", config["scale"])]
+    for n, sc in enumerate(config["scenes"]):
+        ov = scale + _dotted(sc.get("overrides"))
+        add("study", sc["name"], "none", {}, ov, f"scenes.{n} ({sc['name']})")
+        for g, entry in enumerate(config["grid"]):
+            for combo in _product(entry["params"]):
+                add("study", sc["name"], entry["method"], combo, ov, f"grid.{g} ({entry['method']})")
+    names = [sc["name"] for sc in config["scenes"]]
+    for n, ex in enumerate(config["extra_runs"]):
+        where = f"extra_runs.{n}"
+        if ex["scene"] not in names:
+            raise ConfigError(f"{where}.scene: {ex['scene']!r} is not one of the study's scenes "
+                              f"({', '.join(names)})")
+        sc = config["scenes"][names.index(ex["scene"])]
+        add("study", ex["scene"], ex["method"], ex.get("params", {}),
+            scale + _dotted(sc.get("overrides")), where)
+
+    idc = config["checks"]["identity"]
+    if idc["enabled"]:
+        ov = [("scale", idc["scale"])] + _dotted(idc["overrides"])
+        add("identity", idc["scene"], "none", {}, ov, "checks.identity")
+        for method, (key, _) in PRIMARY.items():
+            add("identity", idc["scene"], method, {key: 0.0}, ov, "checks.identity")
+    rad = config["checks"]["radius"]
+    if rad["enabled"]:
+        for r in rad["radii"]:
+            ov = [("scale", rad["scale"])] + _dotted(rad["overrides"]) + [("particle_radius", r)]
+            add("radius", rad["scene"], "none", {}, ov, "checks.radius",
+                extra_tag=(f"particle_radius={fmt_value(r)}",))
+    ref = config["references"]
+    for n, sc in enumerate(ref["scenes"]):
+        ov = [("scale", ref["scale"])] + _dotted(sc.get("overrides"))
+        for m in ref["methods"]:
+            add("reference", sc["name"], m["method"], m.get("params", {}), ov,
+                f"references.scenes.{n} ({sc['name']})")
+
+    plan = Plan(runs, skipped, config)
+    if check:
+        _check_figures(plan)
+    return plan
+
+
+def _check_run(run, where):
+    from ..scenes import load_scene
+    try:
+        load_scene(run.scene, run.scene_overrides(), method=run.method)
+    except ConfigError as e:
+        raise ConfigError(f"{where}: run {run.path}: {e}") from None
+
+
+def _check_figures(plan):
+    cfg = plan.config
+    names = [sc["name"] for sc in cfg["scenes"]]
+    for key in ("tunnel_scene", "blocks_scene"):
+        scene = cfg["figures"][key]
+        if scene not in names:
+            raise ConfigError(f"figures.{key}: {scene!r} is not one of the study's scenes "
+                              f"({', '.join(names)})")
+
+
+def load_run_scene(run):
+    """The resolved scene table of a run (as the simulation job sees it)."""
+    from ..scenes import load_scene
+    return load_scene(run.scene, run.scene_overrides(), method=run.method)
+
+
+def compare_runs(plan, scene):
+    """[none, MP, VC] runs (or None where absent) that Figures 4 and 5 compare."""
+    cmp = plan.config["figures"]["compare"]
+    out = [plan.baseline(scene)]
+    for method in ("micropolar", "velocity_correction"):
+        out.append(plan.find("study", scene, method, **cmp.get(method, {})))
+    return out
+
+
+def grid_series(plan, scene, method, fixed=None):
+    """[(value, run)] along the method's primary parameter, value 0 = the none run.
+
+    fixed: other params the runs must match (e.g. the VC profile); by default the values
+    of figures.compare for that method.
+    """
+    key, _ = PRIMARY.get(method, (None, None))
+    if key is None:
+        return []
+    if fixed is None:
+        fixed = {k: v for k, v in plan.config["figures"]["compare"].get(method, {}).items()
+                 if k != key}
+    out = []
+    base = plan.baseline(scene)
+    if base is not None:
+        out.append((0.0, base))
+    for r in plan.study(scene):
+        if r.method == method and key in r.params and \
+                all(_same(r.params.get(k), v) for k, v in fixed.items()):
+            out.append((float(r.params[key]), r))
+    out.sort(key=lambda t: t[0])
+    return out

@@ -1,0 +1,342 @@
+"""Particle renders (Figures 1 and 4) with PyVista off screen, degrading to a placeholder.
+
+VTK segfaults, rather than raising, when EGL or Mesa is missing. So the parent process
+never draws: it first runs a tiny probe render in a subprocess, then the real renders in
+another (`python -m sph.study.render JOB.json PANEL_DIR`), and composes the panel images
+with matplotlib. Any failure (probe crash, render crash, timeout, no frames) gives a
+placeholder PNG that states the reason, and a status JSON the report reads.
+"""
+import io as _io
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .. import io
+from .collect import frame_list
+from .plan import PRIMARY, SHORT, compare_runs, grid_series
+
+ENV = {"VTK_DEFAULT_OPENGL_WINDOW": "vtkEGLRenderWindow", "PYVISTA_OFF_SCREEN": "true"}
+
+PROBE_CODE = """
+import numpy as np, pyvista as pv
+p = pv.Plotter(off_screen=True, window_size=(64, 48))
+p.add_mesh(pv.PolyData(np.random.default_rng(0).random((50, 3))), render_points_as_spheres=True,
+           point_size=4)
+p.render()
+img = p.screenshot(return_img=True)
+p.close()
+assert img.shape[:2] == (48, 64), img.shape
+print("render-ok")
+"""
+
+
+def _env():
+    env = dict(os.environ)
+    env.update(ENV)
+    return env
+
+
+def _describe_failure(proc_rc, stderr):
+    if proc_rc < 0:
+        try:
+            name = signal.Signals(-proc_rc).name
+        except ValueError:
+            name = f"signal {-proc_rc}"
+        return f"VTK crashed with {name} (off-screen OpenGL unavailable: EGL or Mesa missing?)"
+    tail = [line for line in (stderr or "").strip().splitlines() if line.strip()][-1:]
+    return f"exit status {proc_rc}" + (f": {tail[0][:300]}" if tail else "")
+
+
+def probe(timeout=120):
+    """(ok, reason): can this machine render off screen? Run in a subprocess."""
+    try:
+        proc = subprocess.run([sys.executable, "-c", PROBE_CODE], env=_env(), timeout=timeout,
+                              capture_output=True, text=True)
+    except subprocess.TimeoutExpired:
+        return False, f"the probe render did not finish in {timeout} s"
+    if proc.returncode == 0 and "render-ok" in proc.stdout:
+        return True, ""
+    return False, "probe render failed: " + _describe_failure(proc.returncode, proc.stderr)
+
+
+# --- which panels -----------------------------------------------------------------------------
+
+def figure1_panels(plan):
+    """2 × n: top row VC α = 0 … (0 = none), bottom row MP ν_t = 0 …, tunnel scene."""
+    cfg = plan.config
+    scene = cfg["figures"]["tunnel_scene"]
+    t = cfg["renders"]["figure1_time"]
+    rows = []
+    for method in ("velocity_correction", "micropolar"):
+        key, sym = PRIMARY[method]
+        series = grid_series(plan, scene, method)
+        row = [{"title": f"{SHORT[method]} {sym} = {v:g}" + (" (SSPH)" if r.method == "none"
+                                                              else ""),
+                "run": r.path, "time": t, "when": "last frame" if t is None else f"t ≈ {t:g} s"}
+               for v, r in series]
+        planned = set(v for v, _ in series)
+        for g in cfg["grid"]:
+            if g["method"] == method:
+                for v in g["params"].get(key, []):
+                    if float(v) not in planned:
+                        row.append({"title": f"{SHORT[method]} {sym} = {v:g}", "run": None,
+                                    "time": t, "when": "",
+                                    "note": f"{SHORT[method]} not run in this build"})
+        rows.append(row)
+    return rows
+
+
+def figure4_panels(plan):
+    """3 × k: none / MP / VC (the compared runs) at the configured times, blocks scene."""
+    cfg = plan.config
+    scene = cfg["figures"]["blocks_scene"]
+    rows = []
+    for run, method in zip(compare_runs(plan, scene), ("none", "micropolar",
+                                                        "velocity_correction")):
+        rows.append([{"title": run.label if run else SHORT[method], "when": f"t ≈ {t:g} s",
+                      "run": run.path if run else None, "time": t,
+                      **({} if run else {"note": f"{SHORT[method]} not run"})}
+                     for t in cfg["renders"]["figure4_times"]])
+    return rows
+
+
+def resolve(rows, results):
+    """Attach frame files (nearest stored time) to each panel; note panels without."""
+    results = Path(results)
+    for row in rows:
+        for p in row:
+            if p.get("note"):
+                continue
+            run_dir = results / p["run"]
+            meta = run_dir / "run.json"
+            if not meta.is_file():
+                p["note"] = "run did not finish"
+                continue
+            meta = json.loads(meta.read_text())
+            status = meta.get("status")
+            # tank and channel walls (box_walls) would hide the fluid: draw only the objects
+            p["wall_bodies"] = [n for n, b in enumerate(meta.get("config", {}).get("boundaries",
+                                                                                   []))
+                                if b.get("type") == "box_walls"]
+            frames = frame_list(run_dir)
+            if not frames:
+                p["note"] = "no frames (this scene writes none)"
+                continue
+            times = np.array([f[0] for f in frames])
+            i = len(frames) - 1 if p["time"] is None else int(np.argmin(np.abs(times - p["time"])))
+            p["frame_time"], fluid, solids = frames[i]
+            p["fluid"] = str(fluid)
+            p["solids"] = str(solids) if solids else None
+            p["when"] = f"t = {p['frame_time']:.2f} s"
+            if status == "diverged":
+                p["when"] += f" (run diverged at {meta.get('end_time_reached', math.nan):.2f} s)"
+    return rows
+
+
+# --- composition and placeholders ---------------------------------------------------------------
+
+def _save_fig(fig, path):
+    import matplotlib.pyplot as plt
+    buf = _io.BytesIO()
+    fig.savefig(buf, format="png")
+    plt.close(fig)
+    io.atomic_write_bytes(path, buf.getvalue())
+
+
+def placeholder(out_png, title, reason):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 2.2))
+    ax.set_axis_off()
+    ax.text(0.5, 0.62, f"{title}: not rendered", ha="center", va="center", fontsize=12,
+            weight="bold", transform=ax.transAxes)
+    ax.text(0.5, 0.32, reason, ha="center", va="center", fontsize=9, wrap=True,
+            transform=ax.transAxes, color="0.3")
+    _save_fig(fig, out_png)
+
+
+def compose(rows, panel_dir, out_png, title, clim, cmap, window):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    nrow, ncol = len(rows), max(len(r) for r in rows)
+    w, h = window
+    dpi = 100
+    fig, axes = plt.subplots(nrow, ncol, figsize=(ncol * w / dpi + 1.2, nrow * (h / dpi + 0.45)
+                                                  + 0.5), squeeze=False, dpi=dpi,
+                             layout="constrained")
+    for i in range(nrow):
+        for j in range(ncol):
+            ax = axes[i][j]
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if j >= len(rows[i]):
+                ax.set_axis_off()
+                continue
+            p = rows[i][j]
+            img = Path(panel_dir) / f"panel_{i}_{j}.png"
+            if img.is_file():
+                ax.imshow(plt.imread(str(img)))
+            else:
+                ax.set_facecolor("0.93")
+                ax.text(0.5, 0.5, p.get("note", "not rendered"), ha="center", va="center",
+                        transform=ax.transAxes, fontsize=8, color="0.35", wrap=True)
+            ax.set_title(p["title"] + ("\n" + p["when"] if p.get("when") else ""), fontsize=7)
+    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(*clim))
+    fig.colorbar(sm, ax=axes, shrink=0.6, label="speed (m/s)")
+    fig.suptitle(title, fontsize=10)
+    _save_fig(fig, out_png)
+
+
+# --- the figure rules' entry point ---------------------------------------------------------------
+
+def render_figure(which, plan, results, out_png, out_json, theme=None):
+    """Render Figure 1 or 4 (which = 'figure1' | 'figure4') to out_png; status to out_json."""
+    cfg = plan.config["renders"]
+    title = {"figure1": "Figure 1: hemisphere tunnel, VC (top) and MP (bottom)",
+             "figure4": "Figure 4: falling blocks, none / MP / VC"}[which]
+    t0 = time.perf_counter()
+    status = {"figure": which, "status": "placeholder", "reason": ""}
+
+    def give_up(reason):
+        placeholder(out_png, title.split(":")[0], reason)
+        status.update(reason=reason, seconds=round(time.perf_counter() - t0, 2))
+        io.atomic_write_json(out_json, status)
+        return status
+
+    if not cfg["enabled"]:
+        return give_up("renders.enabled is false in the config")
+    rows = figure1_panels(plan) if which == "figure1" else figure4_panels(plan)
+    rows = resolve(rows, results)
+    with_frames = [p for row in rows for p in row if p.get("fluid")]
+    if not with_frames:
+        notes = sorted({p.get("note", "") for row in rows for p in row})
+        return give_up("no run to draw has frames: " + "; ".join(n for n in notes if n))
+    ok, reason = probe()
+    if not ok:
+        return give_up(reason)
+    theme = _theme(theme)
+    with tempfile.TemporaryDirectory(prefix="sph-render-") as tmp:
+        job = {"rows": rows, "window": cfg["window_size"], "point_size": cfg["point_size"],
+               "speed_max": cfg["speed_max"], "view": cfg["view"], "zoom": cfg["zoom"],
+               "theme": theme}
+        job_path = Path(tmp) / "job.json"
+        job_path.write_text(json.dumps(job))
+        try:
+            proc = subprocess.run([sys.executable, "-m", "sph.study.render", str(job_path), tmp],
+                                  env=_env(), timeout=cfg["timeout"], capture_output=True,
+                                  text=True)
+        except subprocess.TimeoutExpired:
+            return give_up(f"rendering took longer than renders.timeout = {cfg['timeout']:g} s")
+        if proc.returncode != 0:
+            return give_up("render failed: " + _describe_failure(proc.returncode, proc.stderr))
+        done = json.loads((Path(tmp) / "done.json").read_text())
+        compose(rows, tmp, out_png, title, done["clim"], theme["cmap"], cfg["window_size"])
+    status.update(status="rendered", reason="", panels=len(with_frames),
+                  missing=[p["title"] + ": " + p["note"] for row in rows for p in row
+                           if p.get("note")],
+                  clim=done["clim"], seconds=round(time.perf_counter() - t0, 2))
+    io.atomic_write_json(out_json, status)
+    return status
+
+
+def _theme(path):
+    import yaml
+    theme = {"background": "white", "cmap": "viridis", "fluid_opacity": 1.0,
+             "solid_color": [0.55, 0.55, 0.58], "solid_opacity": 1.0, "solid_point_size": 2.0,
+             "lighting": True, "show_walls": False}
+    if path and Path(path).is_file():
+        theme.update(yaml.safe_load(Path(path).read_text()) or {})
+    return theme
+
+
+# --- the worker (runs in its own process: a VTK crash ends only it) ------------------------
+
+def _speed(mesh):
+    if "speed" in mesh.point_data:
+        return np.asarray(mesh.point_data["speed"], dtype=float)
+    for name in ("velocity", "v"):
+        if name in mesh.point_data:
+            return np.linalg.norm(np.asarray(mesh.point_data[name], dtype=float), axis=1)
+    return np.zeros(mesh.n_points)
+
+
+def _worker(job_path, out_dir):
+    import pyvista as pv
+    job = json.loads(Path(job_path).read_text())
+    theme = job["theme"]
+    panels = [(i, j, p) for i, row in enumerate(job["rows"]) for j, p in enumerate(row)
+              if p.get("fluid")]
+    meshes, lo, hi, speeds = {}, np.full(3, np.inf), np.full(3, -np.inf), []
+    for i, j, p in panels:
+        fluid = pv.read(p["fluid"])
+        solids = pv.read(p["solids"]) if p.get("solids") and Path(p["solids"]).is_file() else None
+        frame = []   # what fixes the camera: the walls (tank, channel) if any, else the fluid
+        walls = False
+        if solids is not None and "body" in solids.point_data and p.get("wall_bodies"):
+            wall = np.isin(np.asarray(solids.point_data["body"]).astype(int), p["wall_bodies"])
+            frame.append(np.asarray(solids.points)[wall])
+            walls = bool(wall.any())
+            if not theme.get("show_walls"):
+                solids = pv.PolyData(np.asarray(solids.points)[~wall]) if (~wall).any() else None
+        if solids is not None and solids.n_points:
+            frame.append(np.asarray(solids.points))
+        if not walls and fluid.n_points:
+            # robust to the few particles a diverging run flings away
+            pts = np.asarray(fluid.points)
+            frame.append(np.percentile(pts, [0.5, 99.5], axis=0))
+        meshes[(i, j)] = (fluid, solids)
+        for pts in frame:
+            if len(pts):
+                lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
+        speeds.append(_speed(fluid))
+    allv = np.concatenate(speeds) if speeds else np.zeros(1)
+    vmax = job["speed_max"] or (float(np.percentile(allv, 99)) if allv.size else 1.0)
+    vmax = vmax if vmax and math.isfinite(vmax) and vmax > 0 else 1.0
+    clim = [0.0, vmax]
+    center = 0.5 * (lo + hi)
+    bounds = [float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1]), float(lo[2]), float(hi[2])]
+    diag = float(np.linalg.norm(hi - lo)) or 1.0
+    view = np.asarray(job["view"], dtype=float)
+    view /= np.linalg.norm(view) or 1.0
+    w, h = job["window"]
+    pl = pv.Plotter(off_screen=True, window_size=(w, h))   # one GL context for every panel
+    for i, j, p in panels:
+        fluid, solids = meshes[(i, j)]
+        fluid.point_data["speed"] = _speed(fluid)
+        pl.clear_actors()
+        pl.set_background(theme["background"])
+        if fluid.n_points:
+            pl.add_mesh(fluid, scalars="speed", clim=clim, cmap=theme["cmap"],
+                        render_points_as_spheres=True, point_size=job["point_size"],
+                        opacity=theme["fluid_opacity"], show_scalar_bar=False,
+                        lighting=theme["lighting"])
+        if solids is not None and solids.n_points:
+            surface = solids.n_cells > 0 and solids.n_cells != solids.n_verts
+            pl.add_mesh(solids, color=theme["solid_color"], opacity=theme["solid_opacity"],
+                        render_points_as_spheres=not surface,
+                        point_size=theme["solid_point_size"],
+                        style="surface" if surface else "points", show_scalar_bar=False)
+        # the same camera in every panel: along `view`, fitted to the union of all panels
+        pl.camera.focal_point = tuple(center)
+        pl.camera.position = tuple(center + diag * view)
+        pl.camera.up = (0.0, 1.0, 0.0)
+        pl.reset_camera(bounds=bounds)
+        pl.camera.zoom(job["zoom"])
+        pl.render()
+        pl.screenshot(str(Path(out_dir) / f"panel_{i}_{j}.png"))
+    pl.close()
+    (Path(out_dir) / "done.json").write_text(json.dumps({"clim": clim, "panels": len(panels)}))
+
+
+if __name__ == "__main__":
+    _worker(sys.argv[1], sys.argv[2])

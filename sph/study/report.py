@@ -1,0 +1,113 @@
+"""The HTML report: one self-contained file (images base64-embedded) from a Jinja2 template."""
+import base64
+import json
+import math
+import time
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from .. import io
+
+CAPTIONS = {
+    "figure1": "Figure 1 equivalent: the hemisphere tunnel at one time; top row VC at "
+               "α = 0 (SSPH), 0.2, 0.4, 0.6; bottom row MP at ν_t = 0 (SSPH), 0.2, 0.4, 0.6. "
+               "Particles as spheres coloured by speed, solids grey.",
+    "figure4": "Figure 4 equivalent: the falling blocks for none / MP / VC (the compared "
+               "parameters) at three times.",
+    "figure5": "Figure 5 equivalent: the fluid's kinetic energy over time in the falling-blocks "
+               "scene, none vs MP vs VC at the compared parameters (the pair the paper calls "
+               "equally violent). × marks the last row of a diverged run.",
+    "grid_ke": "Kinetic energy over time along each method's parameter (0 = the none run).",
+    "grid_ens": "Enstrophy Σ ½ m |∇×v|² over time along each method's parameter.",
+    "profiles": "VC's two readings of eq. 10 (METHODS.md §3, ambiguity A) at the same α: "
+                "free vortex (default) and literal.",
+    "cost": "Wall time per fluid-particle step, split by the engine's phases (measured on "
+            "shared cores; noisy at the few-percent level).",
+    "radius": "Claim 7: SSPH's loss of rigid-rotation kinetic energy at several particle radii.",
+}
+
+
+def data_uri(path):
+    data = Path(path).read_bytes()
+    return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+
+
+def package_versions():
+    out = {}
+    for name in ("sph", "numba", "numpy", "pandas", "matplotlib", "pyvista", "vtk",
+                 "snakemake", "jinja2", "yaml"):
+        try:
+            mod = __import__(name)
+            out[name] = getattr(mod, "__version__", "?")
+        except Exception:  # a missing optional package is reported, not fatal
+            out[name] = "not installed"
+    import platform
+    out["python"] = platform.python_version()
+    return out
+
+
+def _records(df, columns):
+    cols = [c for c in columns if c in df.columns]
+    out = []
+    for row in df[cols].to_dict("records"):
+        out.append({c: _cell(row[c]) for c in cols})
+    return cols, out
+
+
+def _cell(v):
+    if isinstance(v, float):
+        if math.isnan(v):
+            return ""
+        return f"{v:.4g}"
+    return v
+
+
+def build_context(plan, tables, figures, renders, claims_json, config_text):
+    runs = pd.read_csv(tables["runs"])
+    claims = json.loads(Path(claims_json).read_text())
+    study = runs[runs["group"] == "study"]
+    status_cols = ["scene", "label", "status", "reason", "steps", "end_time_reached",
+                   "n_fluid_final", "loop_seconds", "path"]
+    cost_cols = ["scene", "label", "status", "steps", "n_fluid_mean", "loop_seconds",
+                 "ms_per_step", "fluid_particle_steps_per_second", "us_per_particle_step",
+                 "mean_density_iterations", "mean_divergence_iterations", "mean_neighbors"] + \
+        [c for c in runs.columns if c.startswith("phase_")]
+    checks = runs[runs["group"].isin(["identity", "radius"])]
+    commits = sorted({c for c in runs.get("git_commit", pd.Series(dtype=str)).dropna()})
+    rend = {k: json.loads(Path(v).read_text()) for k, v in renders.items()}
+    counts = study["status"].value_counts().to_dict()
+    return {
+        "generated": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+        "git_commit": io.git_commit(),
+        "run_commits": commits,
+        "versions": package_versions(),
+        "claims": claims,
+        "figures": {k: {"src": data_uri(v), "caption": CAPTIONS.get(k.split("__")[0], "")}
+                    for k, v in figures.items()},
+        "renders": rend,
+        "status": _records(study, status_cols),
+        "cost": _records(study[study["status"].isin(["completed", "diverged"])], cost_cols),
+        "checks": _records(checks, status_cols),
+        "counts": counts,
+        "skipped": plan.skipped,
+        "config": config_text,
+        "scale": plan.config["scale"],
+        "tunnel_scene": plan.config["figures"]["tunnel_scene"],
+        "scenes": [s["name"] for s in plan.config["scenes"]],
+        "n_runs": len(runs),
+    }
+
+
+def write_report(plan, template, tables, figures, renders, claims_json, out):
+    import jinja2
+    template = Path(template)
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(template.parent)),
+                             autoescape=jinja2.select_autoescape(["html", "j2"]),
+                             undefined=jinja2.StrictUndefined)
+    config_text = yaml.safe_dump(plan.config, sort_keys=False, allow_unicode=True)
+    ctx = build_context(plan, tables, figures, renders, claims_json, config_text)
+    html = env.get_template(template.name).render(**ctx)
+    io.atomic_write_text(out, html)
+    return ctx

@@ -1,0 +1,117 @@
+"""Micropolar model (MP; Bender, Koschier, Kugelstadt, Weiler, TVCG 2018), METHODS §2.
+
+Each fluid particle carries an angular velocity ω. Once per step, in the non-pressure stage:
+  a_i += ν_t (1/ρ_i) [Σ_F m_j (ω_i − ω_j) × ∇W_ij + Σ_B ρ0 V_b ω_i × ∇W_ib]       (= ν_t ∇×ω)
+  ω̇_i  = Θ⁻¹ ν_t [(∇×v)_i − 2 ω_i] − (Θ⁻¹ ζ / Δt) Σ_F V_j (ω_i − ω_j) W_ij
+  (∇×v)_i = (1/ρ_i) [Σ_F m_j v_ij × ∇W_ij + Σ_B ρ0 V_b (v_i − v_b) × ∇W_ib]       (eq. 6)
+  ω_i += Δt ω̇_i, for all particles after every ω̇ is known (explicit Euler).
+Boundary particles have ω_b = 0 (the 2019–2022 reference code). Δt is st.dt when the stage
+runs, i.e. the previous step's Δt (CFL is evaluated after the non-pressure stage), exactly as
+in the reference library, which reads its time-step size before updating it.
+"""
+import numpy as np
+
+from ..jit import pnjit, prange
+from ..operators import difference_curl
+from ..schema import Key
+from .base import TurbulenceModel
+
+
+@pnjit
+def micropolar_rates(n, mass, rho, omega, curl_v, transfer_coefficient, angular_viscosity,
+                     inverse_inertia, dt, ff_start, ff_index, ff_w, ff_grad, with_boundary,
+                     density0, vol_b, fb_start, fb_index, fb_grad, a, omega_dot):
+    """a_i += ν_t ∇×ω (back-coupling, ω_b = 0); omega_dot_i = ω̇_i (angular acceleration)."""
+    c_zeta = inverse_inertia * angular_viscosity / dt
+    for i in prange(n):
+        wix = omega[i, 0]
+        wiy = omega[i, 1]
+        wiz = omega[i, 2]
+        cx = 0.0
+        cy = 0.0
+        cz = 0.0
+        lx = 0.0
+        ly = 0.0
+        lz = 0.0
+        for k in range(ff_start[i], ff_start[i + 1]):
+            j = ff_index[k]
+            dx = wix - omega[j, 0]
+            dy = wiy - omega[j, 1]
+            dz = wiz - omega[j, 2]
+            gx = ff_grad[k, 0]
+            gy = ff_grad[k, 1]
+            gz = ff_grad[k, 2]
+            cx += mass * (dy * gz - dz * gy)         # Σ_F m_j (ω_i − ω_j) × ∇W_ij
+            cy += mass * (dz * gx - dx * gz)
+            cz += mass * (dx * gy - dy * gx)
+            s = mass / rho[j] * ff_w[k]              # V_j W_ij
+            lx += s * dx                             # Σ_F V_j (ω_i − ω_j) W_ij
+            ly += s * dy
+            lz += s * dz
+        if with_boundary:
+            for k in range(fb_start[i], fb_start[i + 1]):
+                b = fb_index[k]
+                mb = density0 * vol_b[b]
+                gx = fb_grad[k, 0]
+                gy = fb_grad[k, 1]
+                gz = fb_grad[k, 2]
+                cx += mb * (wiy * gz - wiz * gy)     # Σ_B ρ0 V_b (ω_i − 0) × ∇W_ib
+                cy += mb * (wiz * gx - wix * gz)
+                cz += mb * (wix * gy - wiy * gx)
+        inv = 1.0 / rho[i]
+        a[i, 0] += transfer_coefficient * (cx * inv)   # a += ν_t ∇×ω
+        a[i, 1] += transfer_coefficient * (cy * inv)
+        a[i, 2] += transfer_coefficient * (cz * inv)
+        # ω̇ = Θ⁻¹ ν_t (∇×v − 2ω) − (Θ⁻¹ ζ/Δt) Σ V_j (ω_i − ω_j) W_ij
+        omega_dot[i, 0] = inverse_inertia * transfer_coefficient * (curl_v[i, 0] - 2.0 * wix) \
+            - c_zeta * lx
+        omega_dot[i, 1] = inverse_inertia * transfer_coefficient * (curl_v[i, 1] - 2.0 * wiy) \
+            - c_zeta * ly
+        omega_dot[i, 2] = inverse_inertia * transfer_coefficient * (curl_v[i, 2] - 2.0 * wiz) \
+            - c_zeta * lz
+
+
+@pnjit
+def euler_angular_velocity(n, dt, omega_dot, omega):
+    """ω_i += Δt ω̇_i (explicit Euler, after all ω̇ are computed)."""
+    for i in prange(n):
+        omega[i, 0] += dt * omega_dot[i, 0]
+        omega[i, 1] += dt * omega_dot[i, 1]
+        omega[i, 2] += dt * omega_dot[i, 2]
+
+
+class Micropolar(TurbulenceModel):
+    name = "micropolar"
+    has_omega = True
+    PARAMS = {
+        "transfer_coefficient": Key("float", 0.2, "MP transfer coefficient ν_t (0: SSPH)", "m²/s",
+                                    lo=0.0),
+        "angular_viscosity": Key("float", 0.1, "MP angular viscosity ζ", lo=0.0),
+        "inverse_inertia": Key("float", 0.5, "MP inverse micro-inertia Θ⁻¹", lo=0.0,
+                               lo_open=True),
+    }
+
+    def __init__(self, params, capacity):
+        super().__init__(params, capacity)
+        self.transfer_coefficient = float(params["transfer_coefficient"])
+        self.angular_viscosity = float(params["angular_viscosity"])
+        self.inverse_inertia = float(params["inverse_inertia"])
+        self.omega = np.zeros((capacity, 3))
+        self.curl = np.zeros((capacity, 3))        # (∇×v)^diff with boundary terms (eq. 6)
+        self.omega_dot = np.zeros((capacity, 3))   # ω̇
+        self.with_boundary = True
+
+    def apply(self, st):
+        n = st.n
+        ff, fb = st.ff, st.fb
+        wb = self.with_boundary and len(st.xb) > 0
+        difference_curl(n, st.mass, st.rho, st.v, ff.start, ff.index, ff.grad, wb, st.density0,
+                        st.vol_b, st.v_b, fb.start, fb.index, fb.grad, self.curl)   # eq. 6
+        micropolar_rates(n, st.mass, st.rho, self.omega, self.curl, self.transfer_coefficient,
+                         self.angular_viscosity, self.inverse_inertia, st.dt, ff.start, ff.index,
+                         ff.w, ff.grad, wb, st.density0, st.vol_b, fb.start, fb.index, fb.grad,
+                         st.a, self.omega_dot)
+        euler_angular_velocity(n, st.dt, self.omega_dot, self.omega)
+
+
+MODEL = Micropolar

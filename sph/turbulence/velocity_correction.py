@@ -1,0 +1,109 @@
+"""Velocity correction (VC; Wang, Liu, Ban, Xu, Zhou, Wang, SIGGRAPH Asia 2019 Briefs, eqs. 6–10).
+
+Once per step, in the non-pressure stage (METHODS §3):
+  c_i  = ½ (1/ρ_i) Σ_j m_j v_ij × ∇W_ij                      (eq. 6, fluid neighbours only)
+  δω_i = α (ω_i − c_i)                                         (eq. 8, ambiguity B's reading)
+  ω_i ← ω_i − δω_i                                             (eq. 7)
+  v_j += Σ_{i∈N(j)} g(|x_ji|) δω_i × x_ji                      (eqs. 9–10, as a gather)
+with g = 1 for |x| ≤ r and r²/|x|² beyond (profile free_vortex), or g = 1 (profile literal).
+No kernel or volume weight in eq. 10 (ambiguity C: as printed). The velocity change is made
+to v directly (it does not depend on Δt); the density solve then removes its divergence.
+"""
+import numpy as np
+
+from ..jit import pnjit, prange
+from ..operators import difference_curl
+from ..schema import Key
+from .base import TurbulenceModel
+
+PROFILES = ["free_vortex", "literal"]
+
+
+@pnjit
+def relax_angular_velocity(n, relax_factor, curl, omega, delta_omega):
+    """δω_i = α(ω_i − ½(∇×v)_i) (eq. 8), ω_i ← ω_i − δω_i (eq. 7); curl is the full difference curl."""
+    for i in prange(n):
+        for d in range(3):
+            dw = relax_factor * (omega[i, d] - 0.5 * curl[i, d])
+            delta_omega[i, d] = dw
+            omega[i, d] -= dw
+
+
+@pnjit
+def gather_velocity_correction(n, x, delta_omega, radius, support, free_vortex, ff_start,
+                               ff_index, periodic, period, dv, v):
+    """dv_j = Σ_{i∈N(j)} g(|x_ji|) δω_i × x_ji (eqs. 9–10); v_j += dv_j. Each j writes only itself.
+
+    Eq. 10 has no kernel weight, so a pair at |x| = h (W = 0) would still count; on a lattice
+    rounding decides which of a ±2d pair the search lists. Pairs within 1e-9 h of h are skipped.
+    """
+    r2 = radius * radius
+    cut = support * (1.0 - 1e-9)
+    cut2 = cut * cut
+    for j in prange(n):
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        for k in range(ff_start[j], ff_start[j + 1]):
+            i = ff_index[k]
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            dz = x[j, 2] - x[i, 2]
+            if periodic[0]:
+                dx -= period[0] * np.rint(dx / period[0])
+            if periodic[1]:
+                dy -= period[1] * np.rint(dy / period[1])
+            if periodic[2]:
+                dz -= period[2] * np.rint(dz / period[2])
+            q2 = dx * dx + dy * dy + dz * dz
+            if q2 >= cut2:
+                continue
+            g = 1.0
+            if free_vortex:
+                if q2 > r2:
+                    g = r2 / q2                      # eq. 10, free vortex: |δv| = |δω| r²/|x|
+            wx = delta_omega[i, 0]
+            wy = delta_omega[i, 1]
+            wz = delta_omega[i, 2]
+            sx += g * (wy * dz - wz * dy)            # eq. 9: δω_i × x_ji
+            sy += g * (wz * dx - wx * dz)
+            sz += g * (wx * dy - wy * dx)
+        dv[j, 0] = sx
+        dv[j, 1] = sy
+        dv[j, 2] = sz
+        v[j, 0] += sx
+        v[j, 1] += sy
+        v[j, 2] += sz
+
+
+class VelocityCorrection(TurbulenceModel):
+    name = "velocity_correction"
+    has_omega = True
+    PARAMS = {
+        "relax_factor": Key("float", 0.4, "VC relax factor α of eq. 7 (0: SSPH; 1: ω = ½∇×v)",
+                            lo=0.0, hi=1.0),
+        "profile": Key("str", "free_vortex", "VC eq. 10 profile g(|x|): free_vortex (1 inside r, "
+                       "r²/|x|² beyond) or literal (g = 1, as printed)", choices=PROFILES),
+    }
+
+    def __init__(self, params, capacity):
+        super().__init__(params, capacity)
+        self.relax_factor = float(params["relax_factor"])
+        self.profile = params["profile"]
+        self.omega = np.zeros((capacity, 3))
+        self.curl = np.zeros((capacity, 3))          # (∇×v)^diff, eq. 6 (twice c_i)
+        self.delta_omega = np.zeros((capacity, 3))   # δω_i, eq. 8
+        self.delta_v = np.zeros((capacity, 3))       # Σ_i δv_{i→j}, eq. 10
+
+    def apply(self, st):
+        n = st.n
+        ff, fb = st.ff, st.fb
+        difference_curl(n, st.mass, st.rho, st.v, ff.start, ff.index, ff.grad, False, st.density0,
+                        st.vol_b, st.v_b, fb.start, fb.index, fb.grad, self.curl)   # eq. 6
+        relax_angular_velocity(n, self.relax_factor, self.curl, self.omega, self.delta_omega)
+        gather_velocity_correction(n, st.x, self.delta_omega, st.radius, st.support,
+                                   self.profile == "free_vortex", ff.start, ff.index,
+                                   st.periodic, st.period, self.delta_v, st.v)
+
+
+MODEL = VelocityCorrection

@@ -1,0 +1,35 @@
+# The tiny CI study (tests/test_workflow.py): the whole pipeline in well under a minute of
+# simulation on 2 cores. Merged over config/config.yaml: lists replace, tables merge.
+scale: ci
+threads: 1
+missing_methods: skip         # methods this build lacks are listed as "not run" in the report
+scenes:
+  - name: dam_break
+    overrides: {end_time: 0.2, output_interval: 0.02}
+grid:
+  - method: velocity_correction
+    params: {relax_factor: [0.4], profile: [free_vortex]}
+  - method: micropolar
+    params: {transfer_coefficient: [0.2]}
+extra_runs:
+  - scene: dam_break
+    method: velocity_correction
+    params: {relax_factor: 0.4, profile: literal}
+figures:
+  tunnel_scene: dam_break
+  blocks_scene: dam_break
+  dpi: 60
+renders:
+  figure4_times: [0.1, 0.2]
+  window_size: [200, 140]
+  timeout: 120
+checks:
+  identity:
+    scene: dam_break
+    scale: ci
+    overrides: {end_time: 0.1}
+  radius:
+    scene: rotating_cylinder
+    scale: ci
+    radii: [0.04, 0.03]
+    overrides: {end_time: 0.2, output_interval: 0.05}

@@ -1,0 +1,102 @@
+"""The paper's scenes (issue 4): emitter, outflow bookkeeping, kinematic blocks, no penetration."""
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from sph.scenes import load_scene
+from sph.simulate import Simulation
+
+
+def test_emitter_rate_and_spacing():
+    scene = load_scene("hemisphere_tunnel", [("scale", "ci"), ("end_time", 0.5)])
+    sim = Simulation(scene)
+    st, e = sim.st, sim.emitter
+    em = scene["emitter"]
+    d = st.spacing
+    rate = em["speed"] * em["width"] * em["height"] / d ** 3
+    closest = math.inf
+    while st.time < scene["end_time"]:
+        sim.step()
+        x = st.x[:st.n]
+        zone = x[:, 0] < e.hi[0]                       # particles still driven by the emitter
+        p = x[zone]
+        if len(p) > 1:
+            dd = np.sqrt(((p[:, None, :] - p[None, :, :]) ** 2).sum(-1))
+            closest = min(closest, dd[np.triu_indices(len(p), 1)].min())
+    assert abs(sim.n_emitted / st.time - rate) <= 0.02 * rate + len(e.layer) / st.time
+    assert closest >= 0.9 * d
+
+
+@pytest.mark.parametrize("method", ["none", "micropolar", "velocity_correction"])
+def test_tunnel_runs_balances_particles_and_stays_out_of_the_hemisphere(cli, tmp_path, method):
+    import pyvista as pv
+    out = tmp_path / "t"
+    # the outflow is moved to x = 20 m so that particles reach it within the short run
+    r = cli(["run", "hemisphere_tunnel", "--method", method, "--set", "scale=ci",
+             "--set", "end_time=1.2", "--set", "removal_box.max=[20.0, 30.0, 6.0]",
+             "--out", str(out), "--quiet"])
+    assert r.returncode == 0, r.stderr
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["status"] == "completed", meta["reason"]
+    d = pd.read_csv(out / "energy.csv")
+    assert (d.n_emitted - d.n_removed == d.n_fluid).all()
+    assert d.n_fluid.iloc[-1] > 0 and d.n_removed.iloc[-1] > 0      # the outflow works
+    hemi = [b for b in meta["config"]["boundaries"] if b["type"] == "hemisphere"][0]
+    c, R = np.array(hemi["center"]), hemi["radius"]
+    rad = meta["config"]["particle_radius"]
+    frames = json.loads((out / "frames" / "frames.json").read_text())
+    assert len(frames) >= 20
+    for f in frames:
+        x = pv.read(out / "frames" / f["fluid"]).points.astype(float)
+        assert np.all(np.linalg.norm(x - c, axis=1) >= R - rad - 1e-4)
+
+
+@pytest.mark.parametrize("method", ["none", "micropolar", "velocity_correction"])
+def test_falling_blocks_keep_fluid_outside_and_follow_free_fall(cli, tmp_path, method):
+    import pyvista as pv
+    out = tmp_path / "b"
+    r = cli(["run", "falling_blocks", "--method", method, "--set", "scale=ci",
+             "--set", "end_time=1.2", "--out", str(out), "--quiet"])
+    assert r.returncode == 0, r.stderr
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["status"] == "completed", meta["reason"]
+    d = pd.read_csv(out / "energy.csv")
+    assert (d.n_fluid == d.n_fluid.iloc[0]).all()
+    cfg = meta["config"]
+    blocks = [b for b in cfg["boundaries"] if b["type"] == "box"]
+    spacing = 2 * cfg["particle_radius"]
+    frames = json.loads((out / "frames" / "frames.json").read_text())
+    for f in frames:
+        t = f["time"]
+        x = pv.read(out / "frames" / f["fluid"]).points.astype(float)
+        for b in blocks:
+            t_stop = math.sqrt(2 * (b["min"][1] - b["floor"] - 2.2 * spacing) / 9.81)
+            dy = -0.5 * 9.81 * min(t, t_stop) ** 2
+            lo = np.array(b["min"]) + [0, dy, 0]
+            hi = np.array(b["max"]) + [0, dy, 0]
+            inside = np.all((x > lo + 1e-6) & (x < hi - 1e-6), axis=1)
+            assert not inside.any(), f"fluid inside a block at t = {t}"
+
+
+def test_block_positions_follow_free_fall_to_1e_9():
+    scene = load_scene("falling_blocks", [("scale", "ci"), ("end_time", 1.0)])
+    sim = Simulation(scene)
+    st = sim.st
+    sel = st.body == 1
+    y0 = st.x0_b[sel, 1].copy()
+    b = scene["boundaries"][1]
+    t_stop = math.sqrt(2 * (b["min"][1] - b["floor"] - 2.2 * st.spacing) / 9.81)
+    checked = 0
+    while st.time < t_stop:
+        sim.update_bodies(st.time)
+        expect = y0 - 0.5 * 9.81 * st.time ** 2
+        assert np.max(np.abs(st.xb[sel, 1] - expect)) <= 1e-9
+        assert np.allclose(st.v_b[sel, 1], -9.81 * st.time, rtol=0, atol=1e-12)
+        st.time += 0.01
+        checked += 1
+    assert checked > 50
+    sim.update_bodies(t_stop + 0.5)
+    assert np.all(st.v_b[sel] == 0.0)

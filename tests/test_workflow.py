@@ -1,0 +1,284 @@
+"""The Snakemake pipeline end to end on the tiny CI study (tests/config/ci.yaml), plus the
+study package's pieces that the tiny study cannot reach (renders from frames, the
+placeholder path, the surface-roughness measure, config rejection).
+
+The end-to-end run takes about a minute on 2 cores with a warm Numba cache (cold: add the
+first compile); a second run must say "Nothing to be done".
+"""
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CI_CONFIG = ROOT / "tests" / "config" / "ci.yaml"
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile")]
+
+
+def snakemake(workdir, *args, timeout=900):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    return subprocess.run(SNAKEMAKE + ["--directory", str(workdir), *args], capture_output=True,
+                          text=True, env=env, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    """Run the tiny study once in a temp dir; yields (workdir, first run, second run)."""
+    work = tmp_path_factory.mktemp("study")
+    first = snakemake(work, "--cores", "2", "--configfile", str(CI_CONFIG))
+    assert first.returncode == 0, first.stdout[-3000:] + first.stderr[-5000:]
+    second = snakemake(work, "--cores", "2", "--configfile", str(CI_CONFIG))
+    return work, first, second
+
+
+def test_report_is_self_contained_and_shows_figures(study):
+    work, _, _ = study
+    html = (work / "results" / "report" / "index.html").read_text()
+    images = re.findall(r'<img [^>]*src="([^"]+)"', html)
+    # figures 1, 4, 5, energy and enstrophy grids, profiles, cost, radius
+    assert len(images) >= 8
+    assert all(src.startswith("data:image/png;base64,") for src in images)
+    assert not re.search(r'(src|href)="(?!data:|#)', html), "report links an outside file"
+    for claim in range(1, 8):
+        assert re.search(rf"<td>{claim}</td>", html)
+    for word in ("Figure 1", "Figure 4", "Figure 5", "Cost", "VC profile", "Provenance",
+                 "missing_methods", "numba"):
+        assert word in html
+
+
+def test_second_run_does_nothing(study):
+    _, _, second = study
+    assert second.returncode == 0
+    assert "Nothing to be done" in second.stdout + second.stderr
+
+
+def test_tables_and_statuses(study):
+    import pandas as pd
+    work, _, _ = study
+    runs = pd.read_csv(work / "results" / "tables" / "runs.csv")
+    study_runs = runs[runs["group"] == "study"]
+    assert set(study_runs["status"]) <= {"completed", "diverged", "not_run"}
+    assert (study_runs["method"] == "none").sum() == 1
+    energy = pd.read_csv(work / "results" / "tables" / "energy.csv")
+    for col in ("scene", "method", "label", "time", "kinetic_energy", "enstrophy"):
+        assert col in energy.columns
+    claims = json.loads((work / "results" / "tables" / "claims.json").read_text())
+    assert [c["id"] for c in claims] == list(range(1, 8))
+    assert all(c["verdict"] in ("holds", "does not hold", "not measurable") for c in claims)
+    # the render rules degraded to placeholders (dam_break writes no frames) or rendered
+    for fig in ("figure1", "figure4"):
+        status = json.loads((work / "results" / "figures" / f"{fig}.json").read_text())
+        assert status["status"] in ("rendered", "placeholder")
+        assert status["status"] == "rendered" or status["reason"]
+
+
+def test_no_partial_outputs_left(study):
+    work, _, _ = study
+    left = [p for p in (work / "results").rglob("*") if p.name == ".partial"
+            or p.name.endswith(".tmp")]
+    assert not left
+
+
+@pytest.mark.parametrize("args, key", [
+    (["--config", "bogus_key=1"], "bogus_key"),
+    (["--config", "threads=0"], "threads"),
+    (["--config", "missing_methods=maybe"], "missing_methods"),
+])
+def test_bad_config_stops_before_any_job(tmp_path, args, key):
+    res = snakemake(tmp_path, "--cores", "1", "-n", "--configfile", str(CI_CONFIG), *args,
+                    timeout=300)
+    assert res.returncode != 0
+    assert key in res.stdout + res.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_bad_scene_key_names_the_config_entry(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("scenes:\n  - name: dam_break\n    overrides: {end_tme: 0.1}\n")
+    res = snakemake(tmp_path, "--cores", "1", "-n", "--configfile", str(CI_CONFIG),
+                    "--configfile", str(bad), timeout=300)
+    out = res.stdout + res.stderr
+    assert res.returncode != 0
+    assert "end_tme" in out and "scenes.0" in out
+
+
+# --- pieces, in process ----------------------------------------------------------------------
+
+def _plan():
+    import yaml
+    from snakemake.utils import update_config, validate
+    from sph.study.plan import build_plan
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    update_config(cfg, yaml.safe_load(CI_CONFIG.read_text()))
+    validate(cfg, str(ROOT / "workflows" / "schemas" / "config.schema.yaml"))
+    return build_plan(cfg, check=False)
+
+
+def _fake_run(run_dir, times, status="completed"):
+    """A finished run directory with synthetic frames (fluid points + a solid cube)."""
+    import pyvista as pv
+    rng = np.random.default_rng(len(str(run_dir)))
+    frames = Path(run_dir) / "frames"
+    frames.mkdir(parents=True)
+    index = []
+    for k, t in enumerate(times):
+        pts = rng.random((500, 3)) * [2.0, 0.6, 1.0]
+        fluid = pv.PolyData(pts)
+        fluid.point_data["speed"] = pts[:, 0] * (1 + t)
+        fluid.save(frames / f"fluid_{k}.vtp")
+        pv.Cube(center=(1.0, 0.8, 0.5), x_length=0.3, y_length=0.3,
+                z_length=0.3).save(frames / f"solids_{k}.vtp")
+        index.append({"time": t, "fluid": f"fluid_{k}.vtp", "solids": f"solids_{k}.vtp"})
+    (frames / "frames.json").write_text(json.dumps(index))
+    (Path(run_dir) / "run.json").write_text(json.dumps({"status": status}))
+
+
+def test_render_from_frames(tmp_path):
+    from sph.study import render
+    ok, reason = render.probe()
+    if not ok:
+        pytest.skip(f"off-screen rendering unavailable here: {reason}")
+    plan = _plan()
+    for run in plan.study("dam_break"):
+        _fake_run(tmp_path / run.path, [0.0, 0.1, 0.2])
+    status = render.render_figure("figure4", plan, tmp_path, tmp_path / "f4.png",
+                                  tmp_path / "f4.json", theme=ROOT / "reports" /
+                                  "pyvista_theme.yaml")
+    assert status["status"] == "rendered", status
+    assert status["panels"] == 3 * len(plan.config["renders"]["figure4_times"])
+    import matplotlib.image as mpimg
+    img = mpimg.imread(tmp_path / "f4.png")
+    assert img.shape[0] > 200 and img.std() > 0.05   # not a blank page
+
+
+def test_render_degrades_when_vtk_crashes(tmp_path, monkeypatch):
+    from sph.study import render
+    plan = _plan()
+    for run in plan.study("dam_break"):
+        _fake_run(tmp_path / run.path, [0.1])
+    # what a missing EGL/Mesa does to VTK: the process dies with SIGSEGV
+    monkeypatch.setattr(render, "PROBE_CODE", "import os, signal; os.kill(os.getpid(), "
+                                              "signal.SIGSEGV)")
+    status = render.render_figure("figure1", plan, tmp_path, tmp_path / "f1.png",
+                                  tmp_path / "f1.json")
+    assert status["status"] == "placeholder"
+    assert "SIGSEGV" in status["reason"]
+    assert (tmp_path / "f1.png").stat().st_size > 1000
+    assert json.loads((tmp_path / "f1.json").read_text())["reason"] == status["reason"]
+
+
+def test_render_placeholder_without_frames(tmp_path):
+    from sph.study import render
+    plan = _plan()
+    status = render.render_figure("figure1", plan, tmp_path, tmp_path / "f1.png",
+                                  tmp_path / "f1.json")
+    assert status["status"] == "placeholder" and "did not finish" in status["reason"]
+
+
+def naive_roughness(points, cell):
+    """Column tops by a Python loop; RMS about the 8-neighbour mean where all 8 exist."""
+    ij = np.floor((points[:, [0, 2]] - points[:, [0, 2]].min(axis=0)) / cell).astype(int)
+    top = {}
+    for (i, j), y in zip(map(tuple, ij), points[:, 1]):
+        top[(i, j)] = max(top.get((i, j), -np.inf), y)
+    dev = []
+    for (i, j), y in top.items():
+        nb = [top.get((i + a, j + b)) for a in (-1, 0, 1) for b in (-1, 0, 1) if (a, b) != (0, 0)]
+        if all(v is not None for v in nb):
+            dev.append(y - np.mean(nb))
+    return float(np.sqrt(np.mean(np.square(dev)))) if dev else float("nan"), len(dev)
+
+
+def test_surface_roughness_matches_naive():
+    from sph.study.collect import surface_roughness
+    rng = np.random.default_rng(3)
+    x = rng.random((4000, 3)) * [1.0, 0.3, 1.0]
+    x[:, 1] += 0.05 * np.sin(12 * x[:, 0])
+    r, n = surface_roughness(x, 0.08, up=1)
+    r0, n0 = naive_roughness(x, 0.08)
+    assert n == n0 and n > 0
+    assert r == pytest.approx(r0, rel=1e-12)
+    flat = np.array([[i * 0.1, 0.5, j * 0.1] for i in range(10) for j in range(10)])
+    assert surface_roughness(flat, 0.1)[0] == pytest.approx(0.0, abs=1e-15)
+
+
+@pytest.mark.parametrize("configfile", [None, "config/paper.yaml"])
+def test_default_and_paper_studies_plan(tmp_path, configfile):
+    args = ["--cores", "2", "-n"] + (["--configfile", str(ROOT / configfile)] if configfile else [])
+    res = snakemake(tmp_path, *args, timeout=300)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-3000:]
+    # 2 scenes × (none + 3 VC + 3 MP) + the literal profile + 3 identity + 3 radius runs
+    assert re.search(r"simulate\s+21\b", out)
+
+
+# --- the claims, on synthetic curves ------------------------------------------------------
+
+def _blocks_plan():
+    import yaml
+    from snakemake.utils import update_config, validate
+    from sph.study.plan import build_plan
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    update_config(cfg, {"scenes": [{"name": "falling_blocks"}], "extra_runs": [],
+                        "checks": {"identity": {"enabled": False},
+                                   "radius": {"enabled": False}}})
+    validate(cfg, str(ROOT / "workflows" / "schemas" / "config.schema.yaml"))
+    return build_plan(cfg, check=False)
+
+
+def _tables(plan, curves, phases=None):
+    """energy/runs tables for the plan's study runs: curves[method](t) -> E_kin."""
+    import pandas as pd
+    t = np.arange(0.0, 4.0001, 0.02)
+    energy, runs = [], []
+    for run in plan.study():
+        e = curves[run.method](t)
+        energy.append(pd.DataFrame({"path": run.path, "time": t, "kinetic_energy": e,
+                                    "enstrophy": e, "n_fluid": 1000}))
+        ph = (phases or {}).get(run.method, {"phase_non_pressure_us": 1.0,
+                                              "phase_density_solve_us": 9.0})
+        runs.append({"group": "study", "scene": run.scene, "method": run.method,
+                     "path": run.path, "status": "completed", "particle_radius": 0.1,
+                     "density0": 1000.0, "end_time": 4.0, "end_time_reached": 4.0,
+                     "us_per_particle_step": sum(ph.values()), **ph})
+    return pd.concat(energy, ignore_index=True), pd.DataFrame(runs)
+
+
+def test_claims_4_5_hold_on_paper_like_curves(tmp_path):
+    import pandas as pd
+    from sph.study.claims import evaluate
+    plan = _blocks_plan()
+    bump = lambda t, h: h * np.exp(-((t - 1.6) / 0.3) ** 2)
+    curves = {"none": lambda t: bump(t, 1.0) + 0.01,
+              "velocity_correction": lambda t: bump(t, 2.0) + 0.012,
+              "micropolar": lambda t: bump(t, 1.2) + 0.2 + 0.01 * t}
+    energy, runs = _tables(plan, curves)
+    claims = {c["id"]: c for c in evaluate(plan, energy, runs, pd.DataFrame(), tmp_path)}
+    assert claims[4]["verdict"] == "holds", claims[4]["evidence"]
+    assert claims[5]["verdict"] == "holds", claims[5]["evidence"]
+
+
+def test_claims_4_5_fail_when_vc_keeps_moving(tmp_path):
+    import pandas as pd
+    from sph.study.claims import evaluate
+    plan = _blocks_plan()
+    curves = {"none": lambda t: np.exp(-t), "velocity_correction": lambda t: 0.5 + 0 * t,
+              "micropolar": lambda t: 0.5 * np.exp(-t)}
+    energy, runs = _tables(plan, curves)
+    claims = {c["id"]: c for c in evaluate(plan, energy, runs, pd.DataFrame(), tmp_path)}
+    assert claims[4]["verdict"] == "does not hold"   # MP below SSPH, VC peak at t = 0
+    assert claims[5]["verdict"] == "does not hold"   # VC stays in motion
+    # claim 6 cost: VC's turbulence phase 1.5 µs of a 10 µs step vs SSPH's 1.0 → ~6 %
+    phases = {"none": {"phase_non_pressure_us": 1.0, "phase_density_solve_us": 9.0},
+              "velocity_correction": {"phase_non_pressure_us": 1.5, "phase_density_solve_us": 9.0},
+              "micropolar": {"phase_non_pressure_us": 3.0, "phase_density_solve_us": 9.0}}
+    energy, runs = _tables(plan, curves, phases)
+    c6 = [c for c in evaluate(plan, energy, runs, pd.DataFrame(), tmp_path) if c["id"] == 6][0]
+    assert c6["verdict"] == "holds", c6["evidence"]
+    assert "5.56 %" in c6["evidence"]   # 1.5/9 − 1/9

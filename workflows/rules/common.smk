@@ -1,0 +1,88 @@
+# Validate the config (before any job starts), plan the runs, name the targets.
+import hashlib
+import os
+import sys
+from pathlib import Path
+
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+sys.path.insert(0, str(workflow.basedir))  # the sph package beside the Snakefile
+
+from sph.schema import ConfigError  # noqa: E402
+from sph.scenes.loader import SCENES_DIR  # noqa: E402
+from sph.study.plan import build_plan  # noqa: E402
+
+validate(config, "../schemas/config.schema.yaml")
+try:
+    PLAN = build_plan(config)
+except ConfigError as e:
+    raise WorkflowError(f"config: {e}")
+
+REPO = Path(workflow.basedir)
+RESULTS = "results"
+REPORTS = REPO / "reports"
+STUDY_RUNS = [r for r in PLAN.runs.values() if r.group != "reference"]
+REFERENCE_RUNS = PLAN.group("reference")
+REF_DIR = Path(config["references"]["dir"])
+REF_DIR = REF_DIR if REF_DIR.is_absolute() else REPO / REF_DIR
+SCENES = [s["name"] for s in config["scenes"]]
+
+
+def engine_hash():
+    """Hash of the engine's sources and scene files: reference runs rerun when it changes."""
+    h = hashlib.sha256()
+    pkg = REPO / "sph"
+    files = sorted(p for p in pkg.rglob("*.py") if "study" not in p.relative_to(pkg).parts)
+    files += sorted(Path(SCENES_DIR).glob("*.yaml"))
+    for p in files:
+        h.update(str(p.relative_to(p.parents[1])).encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+ENGINE_HASH = engine_hash()
+
+
+def run_spec(wildcards):
+    try:
+        return PLAN.runs[wildcards.run].as_dict()
+    except KeyError:
+        raise WorkflowError(f"results/{wildcards.run}: not a run of this study's plan")
+
+
+def run_files(runs, name="run.json"):
+    return [f"{RESULTS}/{r.path}/{name}" for r in runs]
+
+
+def scene_file(wildcards):
+    return str(Path(SCENES_DIR) / f"{PLAN.runs[wildcards.run].scene}.yaml")
+
+
+def figure_outputs():
+    """name -> path of every matplotlib figure (figures.smk's `plots`)."""
+    out = {
+        "figure5": f"{RESULTS}/figures/figure5.png",
+        "profiles": f"{RESULTS}/figures/profiles.png",
+        "cost": f"{RESULTS}/figures/cost.png",
+        "radius": f"{RESULTS}/figures/radius.png",
+    }
+    for s in SCENES:
+        out[f"grid_ke__{s}"] = f"{RESULTS}/figures/energy_{s}.png"
+        out[f"grid_ens__{s}"] = f"{RESULTS}/figures/enstrophy_{s}.png"
+    return out
+
+
+RENDERS = ["figure1", "figure4"]
+# the tables, figures and report rerun when the study code that makes them changes
+# (the simulations do not: they depend on the engine, the scene and the run's parameters)
+STUDY_CODE = sorted(str(p) for p in (REPO / "sph" / "study").glob("*.py"))
+
+
+def render_inputs(wildcards):
+    scene = config["figures"]["tunnel_scene" if wildcards.fig == "figure1" else "blocks_scene"]
+    return run_files(PLAN.study(scene))
+
+
+def get_final_output():
+    return [f"{RESULTS}/report/index.html"]

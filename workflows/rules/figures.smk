@@ -1,0 +1,76 @@
+# Tables from the runs, the claims, matplotlib figures and the pyvista renders.
+
+
+rule collect:
+    input:
+        runs=run_files(STUDY_RUNS),
+        code=STUDY_CODE,
+    output:
+        energy=f"{RESULTS}/tables/energy.csv",
+        runs=f"{RESULTS}/tables/runs.csv",
+        surface=f"{RESULTS}/tables/surface.csv",
+    log:
+        "logs/collect.log",
+    script:
+        "../scripts/collect.py"
+
+
+rule claims:
+    input:
+        energy=rules.collect.output.energy,
+        runs=rules.collect.output.runs,
+        surface=rules.collect.output.surface,
+        code=STUDY_CODE,
+    output:
+        f"{RESULTS}/tables/claims.json",
+    params:
+        # rerun when the thresholds or the compared runs change
+        claims=config["claims"],
+        figures=config["figures"],
+        checks=config["checks"],
+    log:
+        "logs/claims.log",
+    script:
+        "../scripts/claims.py"
+
+
+rule plots:
+    input:
+        energy=rules.collect.output.energy,
+        runs=rules.collect.output.runs,
+        style=str(REPORTS / "sph.mplstyle"),
+        code=STUDY_CODE,
+    output:
+        **{
+            name: report(path, caption="../../reports/captions/figure.rst", category="Figures")
+            for name, path in figure_outputs().items()
+        },
+    params:
+        figures=config["figures"],
+    log:
+        "logs/plots.log",
+    script:
+        "../scripts/plots.py"
+
+
+rule render:
+    input:
+        runs=render_inputs,
+        theme=str(REPORTS / "pyvista_theme.yaml"),
+        code=STUDY_CODE,
+    output:
+        png=report(
+            f"{RESULTS}/figures/{{fig}}.png",
+            caption="../../reports/captions/render.rst",
+            category="Renders",
+        ),
+        status=f"{RESULTS}/figures/{{fig}}.json",
+    params:
+        renders=config["renders"],
+        figures=config["figures"],
+    wildcard_constraints:
+        fig="|".join(RENDERS),
+    log:
+        "logs/render_{fig}.log",
+    script:
+        "../scripts/render.py"

@@ -1,0 +1,45 @@
+# The HTML report (the default target) and the reference curves for CI.
+
+
+rule report:
+    input:
+        template=str(REPORTS / "report.html.j2"),
+        code=STUDY_CODE,
+        energy=rules.collect.output.energy,
+        runs=rules.collect.output.runs,
+        claims=rules.claims.output[0],
+        **{f"fig_{name}": path for name, path in figure_outputs().items()},
+        **{f"fig_{fig}": f"{RESULTS}/figures/{fig}.png" for fig in RENDERS},
+        **{f"status_{fig}": f"{RESULTS}/figures/{fig}.json" for fig in RENDERS},
+    output:
+        f"{RESULTS}/report/index.html",
+    params:
+        config=config,  # the report shows the resolved config: rerun when it changes
+    log:
+        "logs/report.log",
+    script:
+        "../scripts/report.py"
+
+
+# `snakemake --cores 2 update_references`: rerun the `references` runs (ci scale; they rerun
+# whenever the engine's sources change) and rewrite reports/reference/.
+rule update_references:
+    input:
+        run_files(REFERENCE_RUNS),
+    output:
+        str(REF_DIR / "manifest.json"),
+    log:
+        "logs/update_references.log",
+    script:
+        "../scripts/update_references.py"
+
+
+# on a cluster only the simulations are submitted; the rest is light and runs beside Snakemake
+localrules:
+    all,
+    collect,
+    claims,
+    plots,
+    render,
+    report,
+    update_references,

@@ -1,0 +1,11 @@
+"""Snakemake script of rule claims: judge the paper's claims (sph.study.claims)."""
+from sph import io
+from sph.study import script_setup
+from sph.study.claims import evaluate_files
+
+plan = script_setup(snakemake)  # noqa: F821
+i = snakemake.input  # noqa: F821
+claims = evaluate_files(plan, i.energy, i.runs, i.surface, "results")
+for c in claims:
+    print(f"claim {c['id']}: {c['verdict']}: {c['evidence']}")
+io.atomic_write_json(snakemake.output[0], claims)  # noqa: F821

@@ -1,0 +1,10 @@
+"""Snakemake script of rule report: results/report/index.html (sph.study.report)."""
+from sph.study import script_setup
+from sph.study.report import write_report
+
+plan = script_setup(snakemake)  # noqa: F821
+i = snakemake.input  # noqa: F821
+figures = {k[len("fig_"):]: i[k] for k in i.keys() if k.startswith("fig_")}
+renders = {k[len("status_"):]: i[k] for k in i.keys() if k.startswith("status_")}
+write_report(plan, i.template, {"energy": i.energy, "runs": i.runs}, figures, renders,
+             i.claims, snakemake.output[0])  # noqa: F821

@@ -1,0 +1,9 @@
+"""Snakemake script of rule simulate: one run, written atomically (sph.study.simulate)."""
+from pathlib import Path
+
+from sph.study import script_setup
+from sph.study.simulate import run_job
+
+script_setup(snakemake)  # noqa: F821  (log, Numba threads)
+run_job(snakemake.params.run, Path(snakemake.output.meta).parent,  # noqa: F821
+        threads=snakemake.threads)  # noqa: F821
