@@ -16,7 +16,6 @@ run's directory under benchmarks/results/rotating_cylinder/.
 import argparse
 import csv
 import json
-import math
 import subprocess
 import sys
 from pathlib import Path

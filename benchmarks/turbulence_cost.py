@@ -14,7 +14,8 @@ particles, ~246k boundary particles):
    of apply to step time is the model's share, immune to load drifting between runs.
 
     python benchmarks/turbulence_cost.py [--scale benchmark] [--end-time 0.2] [--threads 1]
-prints Markdown tables and writes benchmarks/results/turbulence_cost.{md,json}.
+prints Markdown tables and writes benchmarks/results/turbulence_cost_SCALE_Nt[_kernels].{md,json}
+(N threads; _kernels with --skip-runs).
 """
 import argparse
 import csv
@@ -152,8 +153,9 @@ def main(argv=None):
     text = "\n".join(lines) + "\n"
     print(text)
     RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "turbulence_cost.md").write_text(text)
-    (RESULTS / "turbulence_cost.json").write_text(json.dumps(res, indent=2) + "\n")
+    stem = f"turbulence_cost_{a.scale}_{a.threads}t" + ("_kernels" if a.skip_runs else "")
+    (RESULTS / f"{stem}.md").write_text(text)
+    (RESULTS / f"{stem}.json").write_text(json.dumps(res, indent=2) + "\n")
     return 0
 
 
