@@ -7,8 +7,6 @@ import argparse
 import math
 from pathlib import Path
 
-import numpy as np
-
 from sph.io import atomic_write_text
 from sph.jit import set_threads
 from sph.scenes import load_scene

@@ -1,8 +1,6 @@
 """Command line: python -m sph run SCENE --method M --out DIR [--set key=value ...]."""
 import argparse
-import os
 import sys
-import time
 from pathlib import Path
 
 from . import __version__, turbulence
@@ -46,10 +44,6 @@ def _parser():
     r.add_argument("--quiet", action="store_true", help="no progress lines")
     sub.add_parser("scenes", help="list the scenes in config/scenes/")
     return p
-
-
-class _Parser(argparse.ArgumentParser):
-    pass
 
 
 def main(argv=None):

@@ -1,5 +1,4 @@
 """Run a validated scene into a directory: energy.csv, timing.csv, run.json (all atomic)."""
-import os
 import sys
 import time
 from pathlib import Path
@@ -8,9 +7,9 @@ from . import io
 from .jit import set_threads
 
 
-def run_to_dir(scene, out, threads=None, progress=None, command=None, build=None):
+def run_to_dir(scene, out, threads=None, progress=None, command=None):
     """Simulate scene and write its outputs to out; returns the run.json dict."""
-    from .simulate import Simulation, run
+    from .simulate import run
     nthreads = set_threads(threads)
     out = Path(out)
     started = time.strftime("%Y-%m-%dT%H:%M:%S%z")

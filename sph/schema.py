@@ -105,7 +105,8 @@ def validate(schema, data, path=""):
             out[key] = []
             for n, item in enumerate(items):
                 ipath = f"{where}.{n}"
-                if not isinstance(item, dict) or item.get("type") not in spec.variants:
+                kind = item.get("type") if isinstance(item, dict) else None
+                if not isinstance(kind, str) or kind not in spec.variants:
                     got = item.get("type") if isinstance(item, dict) else item
                     raise ConfigError(f"{ipath}.type: invalid value {got!r}; allowed: one of "
                                       + ", ".join(spec.variants))

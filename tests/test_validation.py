@@ -3,7 +3,6 @@ import math
 
 import numpy as np
 import pandas as pd
-import pytest
 
 from sph.scenes import load_scene
 from sph.simulate import run

@@ -58,6 +58,8 @@ def load_scene(name, overrides=(), method=None):
     scales = raw.get("scales") or {}
     if not isinstance(scales, dict):
         raise ConfigError("scales: expected a table of presets")
+    if not isinstance(scale, str):
+        raise ConfigError(f"scale: invalid value {scale!r}; allowed: a preset name (str)")
     if scales:
         if scale not in scales:
             raise ConfigError(f"scale: invalid value {scale!r}; allowed: one of {', '.join(scales)}")

@@ -11,12 +11,12 @@ _motion = {
 }
 
 SOLVER = {
-    "density_tolerance": Key("float", 1e-4, "average compression allowed (fraction of ρ0)", "1",
+    "density_tolerance": Key("float", 1e-4, "average compression allowed (fraction of ρ0)", "",
                              lo=0, hi=1, lo_open=True, hi_open=True),
     "density_min_iterations": Key("int", 2, "minimum density-solve iterations", lo=1, hi=10000),
     "density_max_iterations": Key("int", 100, "maximum density-solve iterations", lo=1, hi=10000),
     "divergence_tolerance": Key("float", 1e-3, "average density change per step allowed (fraction)",
-                                "1", lo=0, hi=1, lo_open=True, hi_open=True),
+                                "", lo=0, hi=1, lo_open=True, hi_open=True),
     "divergence_min_iterations": Key("int", 1, "minimum divergence-solve iterations", lo=1, hi=10000),
     "divergence_max_iterations": Key("int", 100, "maximum divergence-solve iterations", lo=1,
                                      hi=10000),
@@ -40,7 +40,7 @@ def scene_schema():
         "density0": Key("float", 1000.0, "rest density ρ0", "kg/m³", lo=0, lo_open=True),
         "gravity": Key("vec3", [0.0, -9.81, 0.0], "gravitational acceleration", "m/s²"),
         "viscosity": Key("float", 0.01, "kinematic viscosity ν (explicit)", "m²/s", lo=0, hi=10),
-        "cfl_factor": Key("float", 0.5, "CFL factor c in Δt = c·0.4·d/max|v|", "1", lo=0,
+        "cfl_factor": Key("float", 0.5, "CFL factor c in Δt = c·0.4·d/max|v|", "", lo=0,
                           lo_open=True, hi=5),
         "max_time_step": Key("float", 5e-3, "largest Δt", "s", lo=0, lo_open=True, hi=1),
         "min_time_step": Key("float", 1e-7, "Δt floor: a run forced below it stops", "s", lo=0,

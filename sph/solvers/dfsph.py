@@ -4,8 +4,6 @@ shared by the divergence-free and the constant-density solve (METHODS §1 and ap
 Densities are normalised by ρ0; fluid volumes are V = m/ρ0, boundary volumes V_b (Akinci).
 The unknown k is κ = p/ρ² premultiplied by Δt (divergence) or Δt² (density).
 """
-import numpy as np
-
 from ..jit import njit, pnjit, prange
 
 

@@ -1,0 +1,47 @@
+"""Malformed scenes give a ConfigError naming the key, never a traceback (property-based)."""
+import copy
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from sph.schema import ConfigError
+from sph.scenes import load_scene
+from sph.scenes.loader import _read
+
+BASE = _read("dam_break")
+KEYS = ["particle_radius", "end_time", "output_interval", "viscosity", "cfl_factor", "gravity",
+        "solver.density_tolerance", "solver.density_max_iterations", "turbulence.method",
+        "turbulence.relax_factor", "turbulence.transfer_coefficient", "turbulence.profile",
+        "fluid_blocks", "fluid_blocks.0.min", "fluid_blocks.0.type", "boundaries.0.type",
+        "boundaries", "periodic.axes", "scale", "frames.fps", "emitter.speed", "no_such_key",
+        "solver.no_such_key", "emitter.enabled", "removal_box"]
+values = st.one_of(st.none(), st.booleans(), st.integers(-10, 10),
+                   st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=8),
+                   st.lists(st.floats(-5, 5), max_size=4), st.dictionaries(st.text(max_size=4),
+                                                                          st.integers(), max_size=2))
+
+
+@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.tuples(st.sampled_from(KEYS), values), min_size=1, max_size=3))
+def test_random_overrides_validate_or_raise_config_error(overrides):
+    try:
+        scene = load_scene(copy.deepcopy(BASE), overrides)
+    except ConfigError as e:
+        msg = str(e)
+        assert msg and "\n" not in msg
+        return
+    assert scene["particle_radius"] > 0 and scene["end_time"] > 0   # accepted means valid
+
+
+@pytest.mark.parametrize("key,value,needle", [
+    ("turbulence.relax_factor", 1.2, "[0.0, 1.0]"),
+    ("turbulence.transfer_coefficient", -0.1, "turbulence.transfer_coefficient"),
+    ("turbulence.profile", "spiral", "free_vortex"),
+    ("output_interval", 0, "output_interval"),
+    ("particle_radius", "big", "particle_radius"),
+])
+def test_message_names_key_value_and_range(key, value, needle):
+    with pytest.raises(ConfigError) as e:
+        load_scene(copy.deepcopy(BASE), [(key, value)])
+    assert key.split(".")[-1] in str(e.value) and needle in str(e.value)
