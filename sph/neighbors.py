@@ -47,7 +47,8 @@ def build_cells(x, n, origin, cell, dims, periodic, cell_start, cell_particles):
 
 
 @njit
-def _wrap(d, period, periodic):
+def min_image(d, period, periodic):
+    """Minimum-image displacement on a periodic axis (unchanged otherwise)."""
     if periodic:
         d -= period * np.rint(d / period)
     return d
@@ -87,9 +88,9 @@ def count_neighbors(xq, nq, xs, cell_start, cell_particles, origin, cell, dims,
                         j = cell_particles[s]
                         if exclude_self and j == i:
                             continue
-                        dx = _wrap(xq[i, 0] - xs[j, 0], period[0], periodic[0])
-                        dy = _wrap(xq[i, 1] - xs[j, 1], period[1], periodic[1])
-                        dz = _wrap(xq[i, 2] - xs[j, 2], period[2], periodic[2])
+                        dx = min_image(xq[i, 0] - xs[j, 0], period[0], periodic[0])
+                        dy = min_image(xq[i, 1] - xs[j, 1], period[1], periodic[1])
+                        dz = min_image(xq[i, 2] - xs[j, 2], period[2], periodic[2])
                         if dx * dx + dy * dy + dz * dz < h2:
                             cnt += 1
         counts[i] = cnt
@@ -129,9 +130,9 @@ def fill_neighbors(xq, nq, xs, cell_start, cell_particles, origin, cell, dims,
                         j = cell_particles[s]
                         if exclude_self and j == i:
                             continue
-                        dx = _wrap(xq[i, 0] - xs[j, 0], period[0], periodic[0])
-                        dy = _wrap(xq[i, 1] - xs[j, 1], period[1], periodic[1])
-                        dz = _wrap(xq[i, 2] - xs[j, 2], period[2], periodic[2])
+                        dx = min_image(xq[i, 0] - xs[j, 0], period[0], periodic[0])
+                        dy = min_image(xq[i, 1] - xs[j, 1], period[1], periodic[1])
+                        dz = min_image(xq[i, 2] - xs[j, 2], period[2], periodic[2])
                         r2 = dx * dx + dy * dy + dz * dz
                         if r2 < h2:
                             r = math.sqrt(r2)

@@ -2,6 +2,7 @@
 import math
 
 from ..jit import njit, pnjit, prange
+from ..neighbors import min_image
 
 
 @pnjit
@@ -24,15 +25,9 @@ def add_viscosity(n, x, v, rho, mass, nu, support, ff_start, ff_index, ff_grad, 
         az = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[k]
-            dx = x[i, 0] - x[j, 0]
-            dy = x[i, 1] - x[j, 1]
-            dz = x[i, 2] - x[j, 2]
-            if periodic[0]:
-                dx -= period[0] * round(dx / period[0])
-            if periodic[1]:
-                dy -= period[1] * round(dy / period[1])
-            if periodic[2]:
-                dz -= period[2] * round(dz / period[2])
+            dx = min_image(x[i, 0] - x[j, 0], period[0], periodic[0])
+            dy = min_image(x[i, 1] - x[j, 1], period[1], periodic[1])
+            dz = min_image(x[i, 2] - x[j, 2], period[2], periodic[2])
             vx = (v[i, 0] - v[j, 0]) * dx + (v[i, 1] - v[j, 1]) * dy + (v[i, 2] - v[j, 2]) * dz
             s = mass / rho[j] * vx / (dx * dx + dy * dy + dz * dz + eps)
             ax += s * ff_grad[k, 0]

@@ -12,6 +12,7 @@ to v directly (it does not depend on Δt); the density solve then removes its di
 import numpy as np
 
 from ..jit import pnjit, prange
+from ..neighbors import min_image
 from ..operators import difference_curl
 from ..schema import Key
 from .base import TurbulenceModel
@@ -46,15 +47,9 @@ def gather_velocity_correction(n, x, delta_omega, radius, support, free_vortex, 
         sz = 0.0
         for k in range(ff_start[j], ff_start[j + 1]):
             i = ff_index[k]
-            dx = x[j, 0] - x[i, 0]
-            dy = x[j, 1] - x[i, 1]
-            dz = x[j, 2] - x[i, 2]
-            if periodic[0]:
-                dx -= period[0] * np.rint(dx / period[0])
-            if periodic[1]:
-                dy -= period[1] * np.rint(dy / period[1])
-            if periodic[2]:
-                dz -= period[2] * np.rint(dz / period[2])
+            dx = min_image(x[j, 0] - x[i, 0], period[0], periodic[0])
+            dy = min_image(x[j, 1] - x[i, 1], period[1], periodic[1])
+            dz = min_image(x[j, 2] - x[i, 2], period[2], periodic[2])
             q2 = dx * dx + dy * dy + dz * dz
             if q2 >= cut2:
                 continue
