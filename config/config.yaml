@@ -10,6 +10,8 @@
 scale: default            # scene preset of every study run (each scene file's `scales`)
 threads: 1                # Numba threads per simulation job: on 2 cores, 2 jobs × 1 thread
                           # finish sooner than 1 job × 2 threads (bitwise-identical results)
+checkpoint_minutes: 5     # wall-clock minutes between checkpoints of a simulation job; a
+                          # killed job (or Ctrl-C) resumes from its last one on the next run
 missing_methods: error    # error | skip: a method the engine does not register stops the run
                           # (error) or is listed as "not run" in the report (skip)
 

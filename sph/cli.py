@@ -12,7 +12,8 @@ Scene keys (override any with --set dotted.key=value; values are parsed as YAML)
 
 Methods: {methods} (aliases: {aliases}).
 Exit status: 0 on a finished run (including one recorded as diverged in run.json),
-2 on bad input (nothing is written to DIR).
+2 on bad input (nothing is written to DIR), 130 when stopped by SIGTERM/SIGINT after
+writing DIR/checkpoint.npz (continue with --resume).
 Outputs: DIR/energy.csv (one row per output_interval; bitwise identical across thread
 counts), DIR/timing.csv (wall time per row), DIR/run.json (resolved scene, versions,
 git commit, status, steps, throughput, per-phase seconds).
@@ -41,7 +42,13 @@ def _parser():
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scene key by its dotted path (repeatable)")
     r.add_argument("--threads", type=int, default=None, help="Numba threads (default: all cores)")
-    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    r.add_argument("--quiet", action="store_true", help="no progress bar or progress lines")
+    r.add_argument("--resume", action="store_true",
+                   help="continue from DIR/checkpoint.npz if it exists (the same resolved scene "
+                        "is required); the energy curve equals an uninterrupted run's, byte for byte")
+    r.add_argument("--checkpoint-every", type=float, default=5.0, metavar="MINUTES",
+                   help="wall-clock minutes between checkpoints (default 5; 0 = after every step). "
+                        "SIGTERM/SIGINT also write one, then exit with status 130")
     sub.add_parser("scenes", help="list the scenes in config/scenes/")
     return p
 
@@ -74,8 +81,18 @@ def run_command(args, argv):
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ConfigError(f"--out: {out} exists and is not a directory")
+    if not args.checkpoint_every >= 0:
+        raise ConfigError(f"--checkpoint-every: invalid value {args.checkpoint_every}; "
+                          "allowed: minutes ≥ 0")
+    from .progress import Progress
     from .runner import run_to_dir
-    progress = None if args.quiet else (1.0 if sys.stderr.isatty() else 10.0)
-    run_to_dir(scene, out, threads=args.threads, progress=progress,
-               command=["python", "-m", "sph"] + list(argv))
+    from .simulate import Interrupted
+    progress = None if args.quiet else Progress(scene["end_time"])
+    try:
+        run_to_dir(scene, out, threads=args.threads, progress=progress,
+                   command=["python", "-m", "sph"] + list(argv), resume=args.resume,
+                   checkpoint_minutes=args.checkpoint_every)
+    except Interrupted as e:
+        print(f"interrupted: {e}; continue with --resume", file=sys.stderr)
+        return 130
     return 0

@@ -29,6 +29,17 @@ class FrameWriter:
         self.next_time = 0.0
         self.static_solids = None
 
+    def state(self):
+        """What a checkpoint keeps (the frame files themselves are already on disk)."""
+        return {"index": self.index, "next_time": self.next_time,
+                "static_solids": self.static_solids}
+
+    def restore(self, state):
+        self.index = [dict(e) for e in state["index"]]
+        self.next_time = state["next_time"]
+        self.static_solids = state["static_solids"]
+        atomic_write_text(self.dir / "frames.json", json.dumps(self.index, indent=1) + "\n")
+
     def due(self, t):
         return t >= self.next_time - 1e-9 / self.fps
 

@@ -80,6 +80,7 @@ class Simulation:
                         if b.get("motion") == "fall"]
         self.falling_sel = [np.flatnonzero(self.st.body == n) for n, _ in self.falling]
         self.grid = None
+        self.grid_bounds = None
         self.cells_f = CellList(self.st.capacity)
         self.cells_b = CellList(len(self.st.xb))
         self.step_count = 0
@@ -142,6 +143,7 @@ class Simulation:
                 raise Diverged("particles left the domain (grid would exceed "
                                f"{MAX_CELLS} cells)")
             blo = np.where(st.periodic, st.period_lo, blo)
+            self.grid_bounds = (blo, bhi)        # checkpointed: the layout fixes the cell order
             self.grid = Grid(blo, bhi, h, st.periodic, st.period)
             moving = True
         self.cells_f.build(self.grid, st.x, st.n)
@@ -316,56 +318,91 @@ class Simulation:
         return row
 
 
-def run(scene, progress=None, log=sys.stderr, frame_dir=None):
+class Interrupted(Exception):
+    """A stop was requested (SIGTERM/SIGINT); the state at the end of a step was checkpointed."""
+
+
+def run(scene, progress=None, frame_dir=None, checkpoint=None, every=None, resume=False,
+        stop_requested=None):
     """Run a validated scene to its end time. Returns (rows, timing_rows, summary, sim).
-    With frame_dir and frames.fps > 0, writes frame_dir/frames/*.vtp and frames.json."""
+
+    frame_dir: with frames.fps > 0, write frame_dir/frames/*.vtp and frames.json.
+    progress: a sph.progress.Progress, or None for silence.
+    checkpoint: path of the checkpoint file; one is written every `every` wall seconds
+    (None: never on a timer) and when stop_requested() turns true, which raises Interrupted.
+    resume: continue from the checkpoint when the file exists.
+    """
+    from . import checkpoint as ckpt
     wall0 = time.perf_counter()
     sim = Simulation(scene)
     frames = None
     if frame_dir is not None and scene["frames"]["fps"] > 0:
         from .frames import FrameWriter
         frames = FrameWriter(frame_dir, scene["frames"]["fps"])
-        frames.write(sim)
-    setup = time.perf_counter() - wall0
     interval = scene["output_interval"]
     end = scene["end_time"]
-    rows = [sim.row()]
-    timing = [{"time": 0.0, "step": 0, "wall_time": time.perf_counter() - wall0}]
-    next_out = interval
+    if resume and checkpoint is not None and checkpoint.exists():
+        rec = ckpt.restore(sim, *ckpt.load(checkpoint, scene))
+        if frames is not None:
+            frames.restore(rec["frames"])
+        rec["resumed"] = rec.get("resumed", 0) + 1
+    else:
+        if frames is not None:
+            frames.write(sim)
+        rec = {"rows": [sim.row()], "timing": [{"time": 0.0, "step": 0, "wall_time": 0.0}],
+               "next_out": interval, "fluid_steps": 0, "loop_seconds": 0.0, "wall_seconds": 0.0,
+               "setup_seconds": time.perf_counter() - wall0, "resumed": 0}
+        rec["timing"][0]["wall_time"] = rec["setup_seconds"]
     status, reason = "completed", ""
-    fluid_steps = 0
-    loop0 = time.perf_counter()
-    last_log = loop0
+    wall_before, loop_before = rec["wall_seconds"], rec["loop_seconds"]
+    loop0 = last_ckpt = time.perf_counter()
+
+    def elapsed():
+        return wall_before + time.perf_counter() - wall0
+
+    def save():
+        rec["loop_seconds"] = loop_before + time.perf_counter() - loop0
+        rec["wall_seconds"] = elapsed()
+        if frames is not None:
+            rec["frames"] = frames.state()
+        ckpt.save(checkpoint, sim, rec)
+
     try:
         while sim.st.time < end - 1e-12 * max(end, 1.0):
-            fluid_steps += sim.st.n
+            rec["fluid_steps"] += sim.st.n
             sim.step()
-            if sim.st.time >= next_out - 1e-9 * interval:
-                rows.append(sim.row())
-                timing.append({"time": sim.st.time, "step": sim.step_count,
-                               "wall_time": time.perf_counter() - wall0})
-                while next_out <= sim.st.time + 1e-9 * interval:
-                    next_out += interval
+            if sim.st.time >= rec["next_out"] - 1e-9 * interval:
+                rec["rows"].append(sim.row())
+                rec["timing"].append({"time": sim.st.time, "step": sim.step_count,
+                                      "wall_time": elapsed()})
+                while rec["next_out"] <= sim.st.time + 1e-9 * interval:
+                    rec["next_out"] += interval
             if frames is not None and frames.due(sim.st.time):
                 frames.write(sim)
-            now = time.perf_counter()
-            if progress is not None and now - last_log >= progress:
-                last_log = now
-                rate = sim.step_count / (now - loop0)
-                eta = (end - sim.st.time) / max(sim.st.time, 1e-12) * (now - loop0)
-                print(f"t={sim.st.time:.4f}/{end:g} s  steps={sim.step_count}  {rate:.1f} steps/s  "
-                      f"n={sim.st.n}  eta {eta:.0f} s", file=log, flush=True)
+            if progress is not None:
+                progress.update(sim.st.time, sim.step_count, sim.st.n)
+            if checkpoint is not None:
+                if stop_requested is not None and stop_requested():
+                    save()
+                    raise Interrupted(f"stopped at t={sim.st.time:.6g} s, step {sim.step_count}; "
+                                      f"checkpoint {checkpoint}")
+                if every is not None and time.perf_counter() - last_ckpt >= every:
+                    save()
+                    last_ckpt = time.perf_counter()
     except Diverged as e:
         status, reason = "diverged", str(e)
         try:
             if frames is not None:
                 frames.write(sim)
-            rows.append(sim.row())
-            timing.append({"time": sim.st.time, "step": sim.step_count,
-                           "wall_time": time.perf_counter() - wall0})
+            rec["rows"].append(sim.row())
+            rec["timing"].append({"time": sim.st.time, "step": sim.step_count,
+                                  "wall_time": elapsed()})
         except Exception:  # state too broken for diagnostics: keep the curve so far
             pass
-    loop = time.perf_counter() - loop0
+    if progress is not None:
+        progress.update(sim.st.time, sim.step_count, sim.st.n, force=True)
+        progress.close()
+    loop = loop_before + time.perf_counter() - loop0
     summary = {
         "status": status,
         "reason": reason,
@@ -373,13 +410,14 @@ def run(scene, progress=None, log=sys.stderr, frame_dir=None):
         "steps": sim.step_count,
         "n_fluid": sim.st.n,
         "n_boundary": len(sim.st.xb),
-        "setup_seconds": setup,
+        "resumed": rec["resumed"],
+        "setup_seconds": rec["setup_seconds"],
         "loop_seconds": loop,
-        "fluid_particle_steps_per_second": fluid_steps / loop if loop > 0 else 0.0,
+        "fluid_particle_steps_per_second": rec["fluid_steps"] / loop if loop > 0 else 0.0,
         "simulated_seconds_per_wall_second": sim.st.time / loop if loop > 0 else 0.0,
         "phase_seconds": dict(sim.timers),
         "mean_density_iterations": sim.iteration_sums["density"] / max(sim.step_count, 1),
         "mean_divergence_iterations": sim.iteration_sums["divergence"] / max(sim.step_count, 1),
         "speed_limit": sim.speed_limit,
     }
-    return rows, timing, summary, sim
+    return rec["rows"], rec["timing"], summary, sim

@@ -14,7 +14,7 @@ def script_setup(smk):
     import time
 
     if smk.log:
-        log = open(smk.log[0], "w", buffering=1)
+        log = open(smk.log[0], "a", buffering=1)   # a resumed job keeps the log
         sys.stdout = sys.stderr = log
     import numba
     n = max(1, min(int(smk.threads), numba.config.NUMBA_NUM_THREADS))

@@ -5,16 +5,21 @@ import shutil
 import sys
 from pathlib import Path
 
+from ..checkpoint import NAME as CHECKPOINT
+from ..checkpoint import matches as checkpoint_matches
+from ..progress import Progress
 from .plan import Run, load_run_scene
 
 
-def run_job(run, out_dir, threads=None, log=None):
+def run_job(run, out_dir, threads=None, log=None, checkpoint_minutes=5.0):
     """Simulate run (a plan.Run or its dict) into out_dir: energy.csv, timing.csv, run.json
     and, where the scene writes them, frames/.
 
     The engine writes into out_dir/.partial/; the finished files are then renamed into
     out_dir, run.json last, so a job killed at any point leaves either the previous complete
     outputs or none that Snakemake would accept (it reruns a job whose run.json is missing).
+    The engine checkpoints into .partial/ every checkpoint_minutes (and on SIGTERM/SIGINT); a
+    rerun of a killed job continues from that checkpoint (same resolved scene only).
     """
     from ..runner import run_to_dir
     log = log or sys.stderr
@@ -26,16 +31,25 @@ def run_job(run, out_dir, threads=None, log=None):
     if stale.exists():
         stale.unlink()
     part = out / ".partial"
-    shutil.rmtree(part, ignore_errors=True)
     scene = load_run_scene(run)
+    resume = (part / CHECKPOINT).exists()
+    if resume and not checkpoint_matches(part / CHECKPOINT, scene):
+        print(f"run {run.path}: checkpoint made with another scene config; starting over",
+              file=log, flush=True)
+        resume = False
+    if not resume:
+        shutil.rmtree(part, ignore_errors=True)
     print(f"run {run.path}: scene {run.scene}, method {run.method}, params {run.params}, "
-          f"overrides {run.overrides}", file=log, flush=True)
+          f"overrides {run.overrides}" + (", resuming from its checkpoint" if resume else ""),
+          file=log, flush=True)
     cmd = ["python", "-m", "sph", "run", run.scene, "--method", run.method, "--out", str(out)]
     for k, v in run.scene_overrides():
         cmd += ["--set", f"{k}={json.dumps(v) if not isinstance(v, str) else v}"]
     if threads:
         cmd += ["--threads", str(threads)]
-    meta = run_to_dir(scene, part, threads=threads, progress=10.0, command=cmd)
+    cmd += ["--resume"]
+    meta = run_to_dir(scene, part, threads=threads, progress=Progress(scene["end_time"], log),
+                      command=cmd, resume=resume, checkpoint_minutes=checkpoint_minutes)
     for item in sorted(part.iterdir()):
         if item.name == "run.json":
             continue

@@ -40,6 +40,12 @@ properties:
     maximum: 1024
     default: 1
     description: "Numba threads per simulation job (capped by --cores)"
+  checkpoint_minutes:
+    type: number
+    minimum: 0
+    maximum: 1440
+    default: 5
+    description: "wall-clock minutes between checkpoints of a simulation job (0 = every step); a killed job resumes from its checkpoint"
   missing_methods:
     enum: [error, skip]
     default: error

@@ -6,4 +6,5 @@ from sph.study.simulate import run_job
 
 script_setup(snakemake)  # noqa: F821  (log, Numba threads)
 run_job(snakemake.params.run, Path(snakemake.output.meta).parent,  # noqa: F821
-        threads=snakemake.threads)  # noqa: F821
+        threads=snakemake.threads,  # noqa: F821
+        checkpoint_minutes=snakemake.config["checkpoint_minutes"])  # noqa: F821

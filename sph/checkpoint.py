@@ -1,0 +1,114 @@
+"""Checkpoints: everything the next step reads, so a resumed run continues bit for bit.
+
+One file, ``checkpoint.npz``, written atomically (temp file, fsync, rename): particle arrays
+(x, v, pressure warm starts, the method's state, moving solids), the grid layout (it fixes
+the cell order, hence the summation order), and a JSON record of the scalars and of the
+energy rows written so far. A checkpoint belongs to one resolved scene: resuming with another
+stops with a ConfigError.
+"""
+import hashlib
+import io as _io
+import json
+
+import numpy as np
+
+from .io import atomic_write_bytes
+from .schema import ConfigError
+
+FORMAT = 1
+NAME = "checkpoint.npz"
+
+
+def scene_fingerprint(scene):
+    """sha256 of the resolved scene (keys sorted), the identity a checkpoint is bound to."""
+    return hashlib.sha256(json.dumps(scene, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def save(path, sim, record):
+    """Write sim's state and the run record (a dict of JSON values) to path atomically."""
+    st, n = sim.st, sim.st.n
+    arrays = {"x": st.x[:n], "v": st.v[:n], "kappa_div": st.kappa_div[:n],
+              "kappa_density": st.kappa_density[:n]}
+    if sim.falling:                                   # moving solids; static ones are rebuilt
+        arrays.update(xb=st.xb, v_b=st.v_b)
+    for k, a in sim.model.state_arrays().items():
+        arrays["model_" + k] = a[:n]
+    meta = {
+        "format": FORMAT,
+        "scene": scene_fingerprint(sim.scene),
+        "method": sim.scene["turbulence"]["method"],
+        "n": n, "time": st.time, "dt": st.dt,
+        "step_count": sim.step_count, "n_emitted": sim.n_emitted, "n_removed": sim.n_removed,
+        "emitted_layers": sim.emitter.emitted_layers if sim.emitter else 0,
+        "last": sim.last, "iteration_sums": sim.iteration_sums, "timers": sim.timers,
+        "grid_bounds": [list(map(float, b)) for b in sim.grid_bounds],
+        "record": record,
+    }
+    buf = _io.BytesIO()
+    np.savez(buf, meta=np.frombuffer(json.dumps(meta, default=_plain).encode(), dtype=np.uint8),
+             **arrays)
+    atomic_write_bytes(path, buf.getvalue())
+
+
+def load(path, scene):
+    """Read a checkpoint made for this scene; returns (meta, arrays)."""
+    try:
+        with np.load(path) as z:
+            arrays = {k: z[k] for k in z.files}
+    except (OSError, ValueError) as e:
+        raise ConfigError(f"--resume: cannot read checkpoint {path}: {e}") from None
+    meta = json.loads(arrays.pop("meta").tobytes().decode())
+    if meta.get("format") != FORMAT:
+        raise ConfigError(f"--resume: checkpoint {path} has format {meta.get('format')}; "
+                          f"this engine reads format {FORMAT}")
+    if meta["scene"] != scene_fingerprint(scene):
+        raise ConfigError(f"--resume: checkpoint {path} was made with another scene config "
+                          f"(method {meta['method']}); delete it or run without --resume")
+    return meta, arrays
+
+
+def matches(path, scene):
+    """Whether the checkpoint at path is readable and belongs to scene."""
+    try:
+        load(path, scene)
+    except ConfigError:
+        return False
+    return True
+
+
+def restore(sim, meta, arrays):
+    """Put a freshly built Simulation into the checkpointed state."""
+    from .neighbors import Grid
+    st = sim.st
+    n = meta["n"]
+    st.n = n
+    for k in ("x", "v", "kappa_div", "kappa_density"):
+        getattr(st, k)[:n] = arrays[k]
+    if "xb" in arrays:
+        st.xb[:] = arrays["xb"]
+        st.v_b[:] = arrays["v_b"]
+    for k, a in sim.model.state_arrays().items():
+        a[:n] = arrays["model_" + k]
+    st.time, st.dt = meta["time"], meta["dt"]
+    sim.step_count, sim.n_emitted, sim.n_removed = (meta["step_count"], meta["n_emitted"],
+                                                    meta["n_removed"])
+    if sim.emitter is not None:
+        sim.emitter.emitted_layers = meta["emitted_layers"]
+    sim.last.update(meta["last"])
+    sim.iteration_sums.update(meta["iteration_sums"])
+    sim.timers.update(meta["timers"])
+    lo, hi = (np.array(b) for b in meta["grid_bounds"])
+    sim.grid_bounds = (lo, hi)
+    sim.grid = Grid(lo, hi, st.support, st.periodic, st.period)
+    if len(st.xb):
+        sim.cells_b.build(sim.grid, st.xb, len(st.xb))
+    sim.lists_current = False
+    return meta["record"]
+
+
+def _plain(o):
+    if hasattr(o, "item"):
+        return o.item()
+    if hasattr(o, "tolist"):
+        return o.tolist()
+    raise TypeError(f"not JSON: {type(o)}")
