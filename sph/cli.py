@@ -20,10 +20,17 @@ git commit, status, steps, throughput, per-phase seconds).
 """
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors as one line (exit 2), like every other bad input."""
+
+    def error(self, message):
+        self.exit(2, f"error: {message} (see {self.prog} --help)\n")
+
+
 def _parser():
     from .scenes.schema import scene_schema
     keys = "\n".join("  " + line for line in describe(scene_schema()))
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="python -m sph", formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Incompressible SPH (DFSPH) with turbulence models: none (SSPH), "
                     "micropolar (MP) and velocity correction (VC).",

@@ -54,95 +54,141 @@ def min_image(d, period, periodic):
     return d
 
 
+@njit
+def cell_blocks(cell_start, ncells, target, blocks):
+    """Split cells into contiguous ranges holding ≥ target points each (the last may hold
+    fewer), skipping empty runs; blocks[k] = (first cell, last cell + 1). Returns the count."""
+    nb = 0
+    c = 0
+    while c < ncells:
+        while c < ncells and cell_start[c + 1] == cell_start[c]:
+            c += 1
+        if c == ncells:
+            break
+        lo = c
+        while c < ncells and cell_start[c + 1] - cell_start[lo] < target:
+            c += 1
+        c = min(c + 1, ncells)
+        blocks[nb, 0] = lo
+        blocks[nb, 1] = c
+        nb += 1
+    return nb
+
+
 @pnjit
-def count_neighbors(xq, nq, xs, cell_start, cell_particles, origin, cell, dims,
-                    periodic, period, support, exclude_self, counts):
-    """counts[i] = number of source points within support of query i."""
+def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, periodic, period,
+                   support, exclude_self, self_offset, blocks, nblocks, cap, slots, counts):
+    """Neighbours of every query point, cell by cell: the sources of a cell's 27-cell
+    neighbourhood are copied once into a contiguous buffer and tested against each query of
+    the cell. Writes up to cap source indices of query i to slots[i, :] and the true count
+    to counts[i] (a count > cap means: rescan with a larger cap); exclude_self skips source
+    i + self_offset. Sources are visited in cell order, then index order, whatever the thread
+    count."""
     h2 = support * support
-    for i in prange(nq):
-        cx = _cell_coord(xq[i, 0], origin, cell, dims, periodic, 0)
-        cy = _cell_coord(xq[i, 1], origin, cell, dims, periodic, 1)
-        cz = _cell_coord(xq[i, 2], origin, cell, dims, periodic, 2)
-        cnt = 0
-        for ox in range(-1, 2):
-            gx = cx + ox
-            if periodic[0]:
-                gx %= dims[0]
-            elif gx < 0 or gx >= dims[0]:
+    for b in prange(nblocks):
+        size = 256
+        bx = np.empty(size)
+        by = np.empty(size)
+        bz = np.empty(size)
+        bj = np.empty(size, dtype=np.int32)
+        r2 = np.empty(size)
+        for c in range(blocks[b, 0], blocks[b, 1]):
+            if q_start[c + 1] == q_start[c]:
                 continue
-            for oy in range(-1, 2):
-                gy = cy + oy
-                if periodic[1]:
-                    gy %= dims[1]
-                elif gy < 0 or gy >= dims[1]:
+            cz = c % dims[2]
+            cy = (c // dims[2]) % dims[1]
+            cx = c // (dims[2] * dims[1])
+            m = 0
+            for ox in range(-1, 2):
+                gx = cx + ox
+                if periodic[0]:
+                    gx %= dims[0]
+                elif gx < 0 or gx >= dims[0]:
                     continue
-                base = (gx * dims[1] + gy) * dims[2]
-                for seg in range(3 if periodic[2] else 1):
-                    if periodic[2]:
-                        c0 = base + (cz + seg - 1) % dims[2]
-                        c1 = c0
-                    else:                  # cells cz-1..cz+1 are contiguous in the sort
-                        c0 = base + max(cz - 1, 0)
-                        c1 = base + min(cz + 1, dims[2] - 1)
-                    for s in range(cell_start[c0], cell_start[c1 + 1]):
-                        j = cell_particles[s]
-                        if exclude_self and j == i:
-                            continue
-                        dx = min_image(xq[i, 0] - xs[j, 0], period[0], periodic[0])
-                        dy = min_image(xq[i, 1] - xs[j, 1], period[1], periodic[1])
-                        dz = min_image(xq[i, 2] - xs[j, 2], period[2], periodic[2])
-                        if dx * dx + dy * dy + dz * dz < h2:
-                            cnt += 1
-        counts[i] = cnt
+                for oy in range(-1, 2):
+                    gy = cy + oy
+                    if periodic[1]:
+                        gy %= dims[1]
+                    elif gy < 0 or gy >= dims[1]:
+                        continue
+                    base = (gx * dims[1] + gy) * dims[2]
+                    for seg in range(3 if periodic[2] else 1):
+                        if periodic[2]:
+                            c0 = base + (cz + seg - 1) % dims[2]
+                            c1 = c0
+                        else:              # cells cz-1..cz+1 are contiguous in the sort
+                            c0 = base + max(cz - 1, 0)
+                            c1 = base + min(cz + 1, dims[2] - 1)
+                        lo, hi = s_start[c0], s_start[c1 + 1]
+                        if m + hi - lo > size:
+                            size = 2 * (m + hi - lo)
+                            nx, ny, nz = np.empty(size), np.empty(size), np.empty(size)
+                            nj = np.empty(size, dtype=np.int32)
+                            nx[:m] = bx[:m]
+                            ny[:m] = by[:m]
+                            nz[:m] = bz[:m]
+                            nj[:m] = bj[:m]
+                            bx, by, bz, bj = nx, ny, nz, nj
+                        for s in range(lo, hi):
+                            j = s_particles[s]
+                            bx[m] = xs[j, 0]
+                            by[m] = xs[j, 1]
+                            bz[m] = xs[j, 2]
+                            bj[m] = j
+                            m += 1
+            if r2.shape[0] < m:
+                r2 = np.empty(size)
+            for s in range(q_start[c], q_start[c + 1]):
+                i = q_particles[s]
+                qx, qy, qz = xq[i, 0], xq[i, 1], xq[i, 2]
+                if periodic[0] or periodic[1] or periodic[2]:
+                    for t in range(m):
+                        dx = min_image(qx - bx[t], period[0], periodic[0])
+                        dy = min_image(qy - by[t], period[1], periodic[1])
+                        dz = min_image(qz - bz[t], period[2], periodic[2])
+                        r2[t] = dx * dx + dy * dy + dz * dz
+                else:                      # branch-free, so the compiler vectorises it
+                    for t in range(m):
+                        dx = qx - bx[t]
+                        dy = qy - by[t]
+                        dz = qz - bz[t]
+                        r2[t] = dx * dx + dy * dy + dz * dz
+                cnt = 0
+                for t in range(m):
+                    if r2[t] < h2 and not (exclude_self and bj[t] == i + self_offset):
+                        if cnt < cap:
+                            slots[i, cnt] = bj[t]
+                        cnt += 1
+                counts[i] = cnt
 
 
 @pnjit
-def fill_neighbors(xq, nq, xs, cell_start, cell_particles, origin, cell, dims,
-                   periodic, period, support, exclude_self, start, index, w, grad):
-    """Write CSR neighbours of each query with W_ij and ∇W_ij (gradient w.r.t. x_i)."""
-    h2 = support * support
+def write_pairs(xq, nq, xs, periodic, period, support, slots, start, index, w, grad):
+    """CSR entries of each query from its slots, with W_ij and ∇W_ij (gradient w.r.t. x_i)."""
     for i in prange(nq):
-        cx = _cell_coord(xq[i, 0], origin, cell, dims, periodic, 0)
-        cy = _cell_coord(xq[i, 1], origin, cell, dims, periodic, 1)
-        cz = _cell_coord(xq[i, 2], origin, cell, dims, periodic, 2)
         k = start[i]
-        for ox in range(-1, 2):
-            gx = cx + ox
-            if periodic[0]:
-                gx %= dims[0]
-            elif gx < 0 or gx >= dims[0]:
-                continue
-            for oy in range(-1, 2):
-                gy = cy + oy
-                if periodic[1]:
-                    gy %= dims[1]
-                elif gy < 0 or gy >= dims[1]:
-                    continue
-                base = (gx * dims[1] + gy) * dims[2]
-                for seg in range(3 if periodic[2] else 1):
-                    if periodic[2]:
-                        c0 = base + (cz + seg - 1) % dims[2]
-                        c1 = c0
-                    else:                  # cells cz-1..cz+1 are contiguous in the sort
-                        c0 = base + max(cz - 1, 0)
-                        c1 = base + min(cz + 1, dims[2] - 1)
-                    for s in range(cell_start[c0], cell_start[c1 + 1]):
-                        j = cell_particles[s]
-                        if exclude_self and j == i:
-                            continue
-                        dx = min_image(xq[i, 0] - xs[j, 0], period[0], periodic[0])
-                        dy = min_image(xq[i, 1] - xs[j, 1], period[1], periodic[1])
-                        dz = min_image(xq[i, 2] - xs[j, 2], period[2], periodic[2])
-                        r2 = dx * dx + dy * dy + dz * dz
-                        if r2 < h2:
-                            r = math.sqrt(r2)
-                            f = cubic_grad_factor(r, support)
-                            index[k] = j
-                            w[k] = cubic_w(r, support)
-                            grad[k, 0] = f * dx
-                            grad[k, 1] = f * dy
-                            grad[k, 2] = f * dz
-                            k += 1
+        for t in range(start[i + 1] - start[i]):
+            j = slots[i, t]
+            dx = min_image(xq[i, 0] - xs[j, 0], period[0], periodic[0])
+            dy = min_image(xq[i, 1] - xs[j, 1], period[1], periodic[1])
+            dz = min_image(xq[i, 2] - xs[j, 2], period[2], periodic[2])
+            r = math.sqrt(dx * dx + dy * dy + dz * dz)
+            f = cubic_grad_factor(r, support)
+            index[k] = j
+            w[k] = cubic_w(r, support)
+            grad[k, 0] = f * dx
+            grad[k, 1] = f * dy
+            grad[k, 2] = f * dz
+            k += 1
+
+
+@njit
+def serial_max_int(a, n):
+    m = 0
+    for i in range(n):
+        if a[i] > m:
+            m = a[i]
+    return m
 
 
 @njit
@@ -233,14 +279,20 @@ class CellList:
         identity(self.cell_particles, n)
 
 
+SLOTS = 64           # initial neighbours per query kept by the scan (grows on overflow)
+BLOCK_POINTS = 512   # query points per parallel work item of the scan
+
+
 class NeighborList:
     """CSR neighbour list with per-pair W and ∇W; buffers grow, never shrink."""
 
-    def __init__(self, capacity, support):
+    def __init__(self, capacity, support, pairs_per_point=40):
         self.support = support
         self.start = np.zeros(capacity + 1, dtype=np.int64)
         self.counts = np.zeros(capacity, dtype=np.int64)
-        self._alloc(max(capacity * 40, 1))
+        self.slots = np.zeros((capacity, SLOTS), dtype=np.int32)   # scan output, per query
+        self.blocks = np.zeros((1, 2), dtype=np.int64)
+        self._alloc(max(capacity * pairs_per_point, 1))
         self.nnz = 0
 
     def _alloc(self, nnz_cap):
@@ -248,13 +300,30 @@ class NeighborList:
         self.w = np.zeros(nnz_cap)
         self.grad = np.zeros((nnz_cap, 3))
 
-    def build(self, xq, nq, xs, cells, exclude_self):
+    def build(self, xq, nq, xs, cells, exclude_self, qcells=None, self_offset=0):
+        """Neighbours in xs (sorted into cells) of xq[:nq]; qcells: xq sorted into the same
+        grid (built here when not given); exclude_self: query i is source i + self_offset."""
         g = cells.grid
-        count_neighbors(xq, nq, xs, cells.cell_start, cells.cell_particles, g.origin, g.cell,
-                        g.dims, g.periodic, g.period, self.support, exclude_self, self.counts)
+        if qcells is None:
+            qcells = CellList(nq)
+            qcells.build(g, xq, nq)
+        if self.blocks.shape[0] < g.ncells:
+            self.blocks = np.zeros((g.ncells, 2), dtype=np.int64)
+        nblocks = cell_blocks(qcells.cell_start, g.ncells, BLOCK_POINTS, self.blocks)
+        if self.slots.shape[0] < nq:
+            self.slots = np.zeros((nq, self.slots.shape[1]), dtype=np.int32)
+        while True:
+            scan_neighbors(xq, qcells.cell_start, qcells.cell_particles, xs, cells.cell_start,
+                           cells.cell_particles, g.dims, g.periodic, g.period, self.support,
+                           exclude_self, self_offset, self.blocks, nblocks, self.slots.shape[1],
+                           self.slots,
+                           self.counts)
+            most = serial_max_int(self.counts, nq)
+            if most <= self.slots.shape[1]:
+                break
+            self.slots = np.zeros((self.slots.shape[0], int(most * 1.25) + 1), dtype=np.int32)
         self.nnz = prefix_sum(self.counts, nq, self.start)
         if self.nnz > self.index.shape[0]:
             self._alloc(int(self.nnz * 1.25) + 1)
-        fill_neighbors(xq, nq, xs, cells.cell_start, cells.cell_particles, g.origin, g.cell,
-                       g.dims, g.periodic, g.period, self.support, exclude_self,
-                       self.start, self.index, self.w, self.grad)
+        write_pairs(xq, nq, xs, g.periodic, g.period, self.support, self.slots, self.start,
+                    self.index, self.w, self.grad)

@@ -127,6 +127,8 @@ def validate(schema, data, path=""):
 
 def set_dotted(tree, dotted, value):
     """Set tree[a][b][...] = value for 'a.b...' (integers index lists)."""
+    if not isinstance(dotted, str):
+        raise ConfigError(f"{dotted!r}: invalid key; allowed: a dotted key name (str)")
     parts = dotted.split(".")
     node = tree
     for n, part in enumerate(parts):

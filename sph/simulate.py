@@ -52,7 +52,7 @@ class State:
         self.vol_b = built["vol_b"]
         self.body = built["body"]
         self.ff = NeighborList(cap, self.support)
-        self.fb = NeighborList(cap, self.support)
+        self.fb = NeighborList(cap, self.support, pairs_per_point=8)   # grows when needed
         self.dt = scene["max_time_step"]
         self.time = 0.0
         per = scene["periodic"]
@@ -93,6 +93,7 @@ class Simulation:
         self.update_bodies(0.0)
         self.emit()
         self.speed_limit = scene["speed_limit"] or 10.0 * self.reference_speed()
+        self.domain = self.fluid_domain()
         self.neighbor_search()
         self.compute_density()
         self.st.dt = self.time_step()
@@ -107,6 +108,21 @@ class Simulation:
         v0 = float(np.sqrt((st.v[:st.n] ** 2).sum(axis=1).max())) if st.n else 0.0
         u = self.emitter.speed if self.emitter else 0.0
         return max(math.sqrt(2 * g * H), v0, u, 1e-3)
+
+    def fluid_domain(self):
+        """Where fluid may be without a removal box: the solids' bounding box grown by two
+        supports, open upwards (against gravity) and along periodic axes; None = anywhere."""
+        st = self.st
+        if self.removal is not None or not len(st.xb):
+            return None
+        lo = st.xb.min(axis=0) - 2 * st.support
+        hi = st.xb.max(axis=0) + 2 * st.support
+        up = int(np.argmax(-st.gravity)) if np.any(st.gravity) else -1
+        if up >= 0:
+            hi[up] = np.inf
+        lo[st.periodic] = -np.inf
+        hi[st.periodic] = np.inf
+        return lo, hi
 
     def update_bodies(self, t):
         """Kinematic solids: y(t) = y0 − ½gt², v = −gt, until the bottom is 2.2 d above the floor
@@ -130,6 +146,9 @@ class Simulation:
         bounding_box(st.x, st.n, lo, hi)
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
             raise Diverged("non-finite particle position")
+        if self.domain is not None and (np.any(lo < self.domain[0]) or np.any(hi > self.domain[1])):
+            raise Diverged(f"fluid left the domain bounded by the solids (fluid spans "
+                           f"{np.round(lo, 3).tolist()}–{np.round(hi, 3).tolist()} m)")
         moving = bool(self.falling)
         g = self.grid
         if g is None or np.any(lo < g.origin) or np.any(hi >= g.origin + g.cell * g.dims):
@@ -149,11 +168,11 @@ class Simulation:
         self.cells_f.build(self.grid, st.x, st.n)
         self.sort_by_cell()
         self.lists_current = True
-        st.ff.build(st.x, st.n, st.x, self.cells_f, True)
+        st.ff.build(st.x, st.n, st.x, self.cells_f, True, self.cells_f)
         if len(st.xb):
             if moving:
                 self.cells_b.build(self.grid, st.xb, len(st.xb))
-            st.fb.build(st.x, st.n, st.xb, self.cells_b, False)
+            st.fb.build(st.x, st.n, st.xb, self.cells_b, False, self.cells_f)
         else:
             st.fb.start[:st.n + 1] = 0
             st.fb.nnz = 0
@@ -391,12 +410,13 @@ def run(scene, progress=None, frame_dir=None, checkpoint=None, every=None, resum
                     last_ckpt = time.perf_counter()
     except Diverged as e:
         status, reason = "diverged", str(e)
-        try:
-            if frames is not None:
+        try:             # the state it stopped in, unless the last output already shows it
+            if frames is not None and not (frames.index and frames.index[-1]["time"] == sim.st.time):
                 frames.write(sim)
-            rec["rows"].append(sim.row())
-            rec["timing"].append({"time": sim.st.time, "step": sim.step_count,
-                                  "wall_time": elapsed()})
+            if rec["rows"][-1]["time"] != sim.st.time:
+                rec["rows"].append(sim.row())
+                rec["timing"].append({"time": sim.st.time, "step": sim.step_count,
+                                      "wall_time": elapsed()})
         except Exception:  # state too broken for diagnostics: keep the curve so far
             pass
     if progress is not None:

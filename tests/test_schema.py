@@ -45,3 +45,27 @@ def test_message_names_key_value_and_range(key, value, needle):
     with pytest.raises(ConfigError) as e:
         load_scene(copy.deepcopy(BASE), [(key, value)])
     assert key.split(".")[-1] in str(e.value) and needle in str(e.value)
+
+
+@pytest.mark.parametrize("scene,overrides,needle", [
+    ("dam_break", [("particle_radius", 0.0005)], "particle_radius: 0.0005 m fills fluid_blocks"),
+    ("hemisphere_tunnel", [("end_time", 1e5)], "emitter: would emit up to"),
+    ("hemisphere_tunnel", [("emitter.speed", 1e308)], "emitter: would emit up to inf"),
+    ("dam_break", [("removal_box.enabled", True), ("removal_box.min", [5, 5, 5]),
+                   ("removal_box.max", [6, 6, 6])], "removal_box: fluid_blocks.0"),
+    ("dam_break", [(0, 1.0)], "invalid key"),
+])
+def test_inputs_that_would_fail_at_run_time_are_rejected(scene, overrides, needle):
+    """Caught before any allocation: these died in np.zeros (MemoryError) or ran a scene
+    whose fluid vanished at the first step."""
+    with pytest.raises(ConfigError) as e:
+        load_scene(scene, overrides)
+    assert needle in str(e.value) and "\n" not in str(e.value)
+
+
+def test_set_parses_exponent_numbers_yaml_leaves_as_strings():
+    from sph.scenes.loader import parse_override
+    assert parse_override("end_time=1e5") == ("end_time", 1e5)
+    assert parse_override("solver.density_tolerance=-1e-3") == ("solver.density_tolerance", -1e-3)
+    assert parse_override("scale=ci") == ("scale", "ci")
+    assert parse_override("name=nan") == ("name", "nan")

@@ -15,8 +15,11 @@ def _volumes(n, w0, start, w, out):
         out[i] = 1.0 / s
 
 
+CHUNK = 32768   # query points per neighbour list: bounds the set-up's memory
+
+
 def boundary_volumes(xb, body, support):
-    """Per-particle V_b, each body on its own."""
+    """Per-particle V_b, each body on its own (queries in chunks, so memory stays small)."""
     vol = np.zeros(len(xb))
     w0 = cubic_w(0.0, support)
     for b in np.unique(body):
@@ -25,9 +28,11 @@ def boundary_volumes(xb, body, support):
         grid = Grid(pts.min(axis=0) - support, pts.max(axis=0) + support, support)
         cells = CellList(len(pts))
         cells.build(grid, pts, len(pts))
-        nl = NeighborList(len(pts), support)
-        nl.build(pts, len(pts), pts, cells, True)
+        nl = NeighborList(min(len(pts), CHUNK), support, pairs_per_point=64)
         out = np.zeros(len(pts))
-        _volumes(len(pts), w0, nl.start, nl.w, out)
+        for lo in range(0, len(pts), CHUNK):
+            q = pts[lo:lo + CHUNK]
+            nl.build(q, len(q), pts, cells, True, self_offset=lo)
+            _volumes(len(q), w0, nl.start, nl.w, out[lo:lo + CHUNK])
         vol[sel] = out
     return vol

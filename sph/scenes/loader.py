@@ -1,6 +1,8 @@
 """Read a scene file, apply its scale preset and --set overrides, validate."""
 import copy
+import math
 import os
+import re
 from pathlib import Path
 
 import yaml
@@ -8,6 +10,14 @@ import yaml
 from ..schema import ConfigError, set_dotted, validate
 from .. import turbulence
 from .schema import scene_schema
+
+# Most fluid (or boundary) particles a scene may ask for: far above every shipped scale (the
+# paper's hemisphere tunnel emits ~0.4 M), far below a typo such as end_time = 100000.0 on an
+# emitter scene or particle_radius = 0.0001, which would otherwise die in an allocation.
+MAX_PARTICLES = 20_000_000
+# 1e5, -1e-3, 1.0e5: numbers to a reader, but strings to YAML 1.1 (it wants a dot and a signed
+# exponent)
+_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 SCENES_DIR = Path(os.environ.get("SPH_SCENES_DIR",
                                  Path(__file__).resolve().parents[2] / "config" / "scenes"))
@@ -44,6 +54,8 @@ def parse_override(text):
         value = yaml.safe_load(raw)
     except yaml.YAMLError:
         value = raw
+    if isinstance(value, str) and _NUMBER.fullmatch(value.strip()):
+        value = float(value)
     return key, value
 
 
@@ -103,6 +115,21 @@ def check_scene(scene):
                               f"on every axis")
     if not scene["fluid_blocks"] and not scene["emitter"]["enabled"]:
         raise ConfigError("fluid_blocks: the scene has no fluid (give a block or an emitter)")
+    _check_particle_count(scene)
+    rb = scene["removal_box"]
+    if rb["enabled"]:
+        # fluid that starts (or is emitted) wholly outside the removal box is removed at once
+        regions = [(f"fluid_blocks.{n}", _block_bounds(b)) for n, b in
+                   enumerate(scene["fluid_blocks"])]
+        em = scene["emitter"]
+        if em["enabled"]:
+            o = em["origin"]
+            regions.append(("emitter", (o, [o[0], o[1] + em["height"], o[2] + em["width"]])))
+        for what, (lo, hi) in regions:
+            if any(hi[a] < rb["min"][a] or lo[a] > rb["max"][a] for a in range(3)):
+                raise ConfigError(f"removal_box: {what} ({_fmt3(lo)}–{_fmt3(hi)}) lies wholly "
+                                  f"outside the removal box {_fmt3(rb['min'])}–{_fmt3(rb['max'])}, "
+                                  f"so its fluid would be removed at the first step")
     per = scene["periodic"]
     for a in range(3):
         if per["axes"][a] and per["max"][a] <= per["min"][a]:
@@ -118,3 +145,61 @@ def check_scene(scene):
             if not inside:
                 raise ConfigError(f"fluid_blocks.{n}: block {blk['min']}–{blk['max']} lies outside "
                                   f"its tank {w['min']}–{w['max']}")
+
+
+def _block_bounds(blk):
+    if blk["type"] == "box":
+        return blk["min"], blk["max"]
+    c, R = blk["center"], blk["radius"]
+    return [c[0] - R, c[1], c[2] - R], [c[0] + R, c[1] + blk["height"], c[2] + R]
+
+
+def _fmt3(v):
+    return "[" + ", ".join(f"{x:g}" for x in v) + "]"
+
+
+def _check_particle_count(scene):
+    """Upper estimates of the fluid (lattice + everything the emitter emits by end_time, as
+    the engine allocates it up front) and boundary particle counts, against MAX_PARTICLES."""
+    r = scene["particle_radius"]
+    d = 2 * r
+    blocks = 0.0
+    for blk in scene["fluid_blocks"]:
+        if blk["type"] == "box":
+            blocks += math.prod(abs(hi - lo) / d + 1 for lo, hi in zip(blk["min"], blk["max"]))
+        else:
+            blocks += (2 * blk["radius"] / d + 1) ** 2 * (blk["height"] / d + 1)
+    emitted = 0.0
+    em = scene["emitter"]
+    if em["enabled"]:   # as Emitter.capacity: (floor(end_time / (d/U)) + 2) layers of ny × nz
+        layer = max(1.0, round(em["height"] / d)) * max(1.0, round(em["width"] / d))
+        emitted = (scene["end_time"] / (d / em["speed"]) + 2) * layer
+    if blocks + emitted > MAX_PARTICLES:
+        if emitted > blocks:
+            raise ConfigError(
+                f"emitter: would emit up to {emitted:.3g} fluid particles by end_time = "
+                f"{scene['end_time']:g} s (speed {em['speed']:g} m/s, particle_radius {r:g} m); "
+                f"allowed: at most {MAX_PARTICLES:.3g} fluid particles (shorten end_time, "
+                f"shrink the window or raise particle_radius)")
+        raise ConfigError(
+            f"particle_radius: {r:g} m fills fluid_blocks with about {blocks:.3g} particles; "
+            f"allowed: at most {MAX_PARTICLES:.3g} fluid particles (raise particle_radius or "
+            f"shrink the blocks)")
+    area = 0.0
+    for b in scene["boundaries"]:
+        t = b["type"]
+        if t in ("box_walls", "box"):
+            e = [abs(hi - lo) + r for lo, hi in zip(b["min"], b["max"])]
+            area += 2 * (e[0] * e[1] + e[1] * e[2] + e[0] * e[2]) * (5 if t == "box" else 1)
+        elif t == "sphere":
+            area += 4 * math.pi * (b["radius"] + r) ** 2
+        elif t == "hemisphere":
+            area += 3 * math.pi * (b["radius"] + r) ** 2
+        elif t == "cylinder_walls":
+            area += 2 * math.pi * (b["radius"] + r) * (b["height"] + b["radius"] + 2 * r)
+    boundary = area / r ** 2
+    if boundary > MAX_PARTICLES:
+        raise ConfigError(
+            f"particle_radius: {r:g} m samples the boundaries with about {boundary:.3g} "
+            f"particles; allowed: at most {MAX_PARTICLES:.3g} (raise particle_radius or "
+            f"shrink the boundaries)")

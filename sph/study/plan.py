@@ -7,9 +7,13 @@ Study runs go to runs/, the checks (claims 1 and 7) to checks/<name>/, the refer
 curves to checks/reference/.
 """
 import copy
+import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from ..schema import ConfigError
+
+CONFIG_SCHEMA = Path(__file__).resolve().parents[2] / "workflows" / "schemas" / "config.schema.yaml"
 
 # The swept parameter of each method: (turbulence key, symbol) — the x of the grid figures.
 PRIMARY = {"velocity_correction": ("relax_factor", "α"),
@@ -133,6 +137,58 @@ def _same(a, b):
     return a == b
 
 
+def validate_config(config, schema=CONFIG_SCHEMA, check=True):
+    """The workflow's entry point (workflows/rules/common.smk): check config against the JSON
+    schema (filling its defaults in place, as snakemake's validate does), reject NaN/inf
+    numbers (JSON-schema ranges let NaN through), then plan the runs (build_plan). Returns the
+    Plan; raises ConfigError with one line naming the key on any bad input."""
+    if not isinstance(config, dict):
+        raise ConfigError(f"config: expected a table of keys, got {type(config).__name__}")
+    err = next(iter(_config_validator(str(schema)).iter_errors(config)), None)
+    if err is not None:
+        where = ".".join(str(p) for p in err.absolute_path) or "config"
+        msg = " ".join(err.message.split())
+        if len(msg) > 300:
+            msg = msg[:297] + "..."
+        raise ConfigError(f"{where}: {msg}")
+    _check_finite(config, "")
+    return build_plan(config, check=check)
+
+
+_VALIDATORS = {}
+
+
+def _config_validator(path):
+    """Draft 2020-12 validator that fills `default`s (the jsonschema FAQ recipe snakemake uses)."""
+    if path not in _VALIDATORS:
+        import yaml
+        from jsonschema import Draft202012Validator, validators
+        schema = yaml.safe_load(Path(path).read_text())
+        props = Draft202012Validator.VALIDATORS["properties"]
+
+        def set_defaults(validator, properties, instance, sch):
+            if isinstance(instance, dict):
+                for key, sub in properties.items():
+                    if isinstance(sub, dict) and "default" in sub:
+                        instance.setdefault(key, copy.deepcopy(sub["default"]))
+            yield from props(validator, properties, instance, sch)
+
+        cls = validators.extend(Draft202012Validator, {"properties": set_defaults})
+        _VALIDATORS[path] = cls(schema)
+    return _VALIDATORS[path]
+
+
+def _check_finite(node, where):
+    if isinstance(node, dict):
+        for k, v in node.items():
+            _check_finite(v, f"{where}.{k}" if where else str(k))
+    elif isinstance(node, list):
+        for n, v in enumerate(node):
+            _check_finite(v, f"{where}.{n}" if where else str(n))
+    elif isinstance(node, float) and not math.isfinite(node):
+        raise ConfigError(f"{where}: invalid value {node!r}; allowed: a finite number")
+
+
 def build_plan(config, check=True):
     """Every run of the study (config already schema-validated, defaults filled).
 
@@ -159,6 +215,10 @@ def build_plan(config, check=True):
             raise ConfigError(f"{where}: {e}") from None
         if canon == "none":
             params = {}
+        for k in params:
+            if not isinstance(k, str):
+                raise ConfigError(f"{where}: params key {k!r}: invalid key; allowed: a "
+                                  f"turbulence key name (str)")
         run = Run(group, scene, canon, dict(params), list(overrides),
                   make_tag(canon, params, extra_tag))
         if run.path in runs:
@@ -187,14 +247,14 @@ def build_plan(config, check=True):
 
     idc = config["checks"]["identity"]
     if idc["enabled"]:
-        ov = [("scale", idc["scale"])] + _dotted(idc["overrides"])
+        ov = [("scale", idc["scale"])] + _dotted(idc.get("overrides"))
         add("identity", idc["scene"], "none", {}, ov, "checks.identity")
         for method, (key, _) in PRIMARY.items():
             add("identity", idc["scene"], method, {key: 0.0}, ov, "checks.identity")
     rad = config["checks"]["radius"]
     if rad["enabled"]:
         for r in rad["radii"]:
-            ov = [("scale", rad["scale"])] + _dotted(rad["overrides"]) + [("particle_radius", r)]
+            ov = [("scale", rad["scale"])] + _dotted(rad.get("overrides")) + [("particle_radius", r)]
             add("radius", rad["scene"], "none", {}, ov, "checks.radius",
                 extra_tag=(f"particle_radius={fmt_value(r)}",))
     ref = config["references"]
@@ -226,6 +286,11 @@ def _check_figures(plan):
         if scene not in names:
             raise ConfigError(f"figures.{key}: {scene!r} is not one of the study's scenes "
                               f"({', '.join(names)})")
+    for method, params in cfg["figures"]["compare"].items():
+        for k in params:
+            if not isinstance(k, str):
+                raise ConfigError(f"figures.compare.{method}: key {k!r}: invalid key; allowed: a "
+                                  f"turbulence key name (str)")
 
 
 def load_run_scene(run):

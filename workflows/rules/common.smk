@@ -5,17 +5,16 @@ import sys
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 
 sys.path.insert(0, str(workflow.basedir))  # the sph package beside the Snakefile
 
 from sph.schema import ConfigError  # noqa: E402
 from sph.scenes.loader import SCENES_DIR  # noqa: E402
-from sph.study.plan import build_plan  # noqa: E402
+from sph.study.plan import validate_config  # noqa: E402
 
-validate(config, "../schemas/config.schema.yaml")
 try:
-    PLAN = build_plan(config)
+    # workflows/schemas/config.schema.yaml (defaults filled in place), then the plan
+    PLAN = validate_config(config)
 except ConfigError as e:
     raise WorkflowError(f"config: {e}")
 
