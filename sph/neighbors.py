@@ -23,23 +23,26 @@ def _cell_coord(p, origin, cell, dims, periodic, axis):
     return c
 
 
-@njit
-def build_cells(x, n, origin, cell, dims, periodic, cell_start, cell_particles):
-    """Counting sort of points x[:n] into cells; serial, stable (fills cell_start, cell_particles)."""
-    ncells = dims[0] * dims[1] * dims[2]
-    for c in range(ncells + 1):
-        cell_start[c] = 0
-    cid = np.empty(n, dtype=np.int64)
-    for i in range(n):
+@pnjit
+def cell_ids(x, n, origin, cell, dims, periodic, cid):
+    """Linear cell index of each point x[:n]."""
+    for i in prange(n):
         cx = _cell_coord(x[i, 0], origin, cell, dims, periodic, 0)
         cy = _cell_coord(x[i, 1], origin, cell, dims, periodic, 1)
         cz = _cell_coord(x[i, 2], origin, cell, dims, periodic, 2)
-        c = (cx * dims[1] + cy) * dims[2] + cz
-        cid[i] = c
-        cell_start[c + 1] += 1
+        cid[i] = (cx * dims[1] + cy) * dims[2] + cz
+
+
+@njit
+def counting_sort(cid, n, ncells, cell_start, fill, cell_particles):
+    """Stable counting sort of points by cell id (serial): fills cell_start, cell_particles."""
+    for c in range(ncells + 1):
+        cell_start[c] = 0
+    for i in range(n):
+        cell_start[cid[i] + 1] += 1
     for c in range(ncells):
         cell_start[c + 1] += cell_start[c]
-    fill = cell_start[:ncells].copy()
+        fill[c] = cell_start[c]
     for i in range(n):
         c = cid[i]
         cell_particles[fill[c]] = i
@@ -197,13 +200,13 @@ def identity(a, n):
         a[i] = i
 
 
-@njit
+@pnjit
 def permute_rows(a, order, n, scratch):
     """a[:n] = a[order[:n]] (rows), through scratch."""
-    for i in range(n):
+    for i in prange(n):
         for c in range(a.shape[1]):
             scratch[i, c] = a[order[i], c]
-    for i in range(n):
+    for i in prange(n):
         for c in range(a.shape[1]):
             a[i, c] = scratch[i, c]
 
@@ -264,15 +267,19 @@ class CellList:
 
     def __init__(self, capacity):
         self.cell_particles = np.zeros(max(capacity, 1), dtype=np.int64)
+        self.cell_id = np.zeros(max(capacity, 1), dtype=np.int64)
         self.grid = None
         self.cell_start = np.zeros(1, dtype=np.int64)
+        self.fill = np.zeros(1, dtype=np.int64)
 
     def build(self, grid, x, n):
         self.grid = grid
         if self.cell_start.shape[0] != grid.ncells + 1:
             self.cell_start = np.zeros(grid.ncells + 1, dtype=np.int64)
-        build_cells(x, n, grid.origin, grid.cell, grid.dims, grid.periodic,
-                    self.cell_start, self.cell_particles)
+            self.fill = np.zeros(grid.ncells, dtype=np.int64)
+        cell_ids(x, n, grid.origin, grid.cell, grid.dims, grid.periodic, self.cell_id)
+        counting_sort(self.cell_id, n, grid.ncells, self.cell_start, self.fill,
+                      self.cell_particles)
 
     def mark_sorted(self, n):
         """The points were permuted into cell order: cell_particles becomes the identity."""
