@@ -60,6 +60,8 @@ CLI_CASES = [
     ("--set without =", ["dam_break", "--set", "end_time"]),
     ("--threads 0", ["dam_break", "--threads", "0"]),
     ("--threads abc", ["dam_break", "--threads", "abc"]),
+    ("--checkpoint-every -1", ["dam_break", "--checkpoint-every", "-1"]),
+    ("negative fixed_time_step", ["dam_break", "--set", "fixed_time_step=-0.001"]),
 ]
 
 # (label, overlay merged over config/config.yaml as a --configfile would be)
@@ -89,6 +91,7 @@ CONFIG_CASES = [
     ("unknown scene key in a scene's overrides",
      {"scenes": [{"name": "falling_blocks", "overrides": {"end_tme": 1.0}}]}),
     ("checks.radius.radii with a 0", {"checks": {"radius": {"radii": [0.04, 0.0]}}}),
+    ("checkpoint_minutes -1", {"checkpoint_minutes": -1}),
 ]
 
 

@@ -85,6 +85,56 @@ def test_no_partial_outputs_left(study):
     assert not left
 
 
+RESUME_CONFIG = """\
+checkpoint_minutes: 0          # a checkpoint after every step (merged over ci.yaml)
+scenes:
+  - name: dam_break
+    overrides: {end_time: 1.0}
+"""
+
+
+def test_stopped_simulation_job_resumes_from_its_checkpoint(tmp_path):
+    """Ctrl-C (SIGINT to Snakemake's process group) midway through a simulation job; the next
+    `snakemake` continues that job from its checkpoint and writes the uninterrupted curve."""
+    import signal
+    import time
+    cfg = tmp_path / "resume.yaml"
+    cfg.write_text(RESUME_CONFIG)
+    run = "runs/dam_break/none/baseline"
+    target = f"results/{run}/energy.csv"
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    cfgs = ["--configfile", str(CI_CONFIG), str(cfg)]
+    cmd = SNAKEMAKE + ["--directory", str(tmp_path), target, "--cores", "1", *cfgs]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                            start_new_session=True)
+    ckpt = tmp_path / "results" / run / ".partial" / "checkpoint.npz"
+    deadline = time.monotonic() + 300
+    while proc.poll() is None and time.monotonic() < deadline:
+        try:
+            with np.load(ckpt) as z:
+                if json.loads(z["meta"].tobytes().decode())["time"] >= 0.3:
+                    break
+        except (OSError, ValueError, KeyError):
+            pass
+        time.sleep(0.05)
+    assert proc.poll() is None, "the job ended before it could be stopped"
+    os.killpg(proc.pid, signal.SIGINT)
+    proc.wait(timeout=120)
+    assert ckpt.exists() and not (tmp_path / target).exists()
+    again = snakemake(tmp_path, target, "--cores", "1", *cfgs)
+    assert again.returncode == 0, again.stderr[-3000:]
+    log = (tmp_path / "logs" / "simulate" / f"{run}.log").read_text()
+    assert "resuming from its checkpoint" in log
+    meta = json.loads((tmp_path / "results" / run / "run.json").read_text())
+    assert meta["resumed"] == 1 and meta["status"] == "completed"
+    ref = tmp_path / "ref"
+    r = subprocess.run([sys.executable, "-m", "sph", "run", "dam_break", "--set", "scale=ci",
+                        "--set", "end_time=1.0", "--out", str(ref), "--quiet", "--threads", "1"],
+                       capture_output=True, text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / target).read_bytes() == (ref / "energy.csv").read_bytes()
+
+
 @pytest.mark.parametrize("args, key", [
     (["--config", "bogus_key=1"], "bogus_key"),
     (["--config", "threads=0"], "threads"),
