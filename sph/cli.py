@@ -102,4 +102,8 @@ def run_command(args, argv):
     except Interrupted as e:
         print(f"interrupted: {e}; continue with --resume", file=sys.stderr)
         return 130
+    except KeyboardInterrupt:
+        print("interrupted twice: stopped at once (the last timed checkpoint, if any, is "
+              "kept; continue with --resume)", file=sys.stderr)
+        return 130
     return 0

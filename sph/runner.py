@@ -17,13 +17,16 @@ DEFAULT_CHECKPOINT_MINUTES = 5.0
 @contextmanager
 def stop_on_signals():
     """While inside, SIGTERM and SIGINT set a flag (checked after each step) instead of
-    killing the process; yields the flag's reader."""
+    killing the process; a second signal stops at once (KeyboardInterrupt). Yields the
+    flag's reader."""
     flag = {"signal": None}
     if threading.current_thread() is not threading.main_thread():
         yield lambda: False
         return
 
     def handler(signum, frame):
+        if flag["signal"] is not None:
+            raise KeyboardInterrupt
         flag["signal"] = signum
 
     old = {s: signal.signal(s, handler) for s in (signal.SIGTERM, signal.SIGINT)}
