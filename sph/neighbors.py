@@ -80,21 +80,26 @@ def cell_blocks(cell_start, ncells, target, blocks):
 
 @pnjit
 def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, periodic, period,
-                   support, exclude_self, self_offset, blocks, nblocks, cap, slots, counts):
+                   support, exclude_self, self_offset, blocks, nblocks, cand, cand_j, need,
+                   slots, counts):
     """Neighbours of every query point, cell by cell: the sources of a cell's 27-cell
     neighbourhood are copied once into a contiguous buffer and tested against each query of
     the cell. Writes up to cap source indices of query i to slots[i, :] and the true count
     to counts[i] (a count > cap means: rescan with a larger cap); exclude_self skips source
-    i + self_offset. Sources are visited in cell order, then index order, whatever the thread
-    count."""
+    i + self_offset. Block b's candidates go to its rows cand[b] (x, y, z, r²) and cand_j[b];
+    a cell with more candidates than a row holds is skipped and need[b] says how many it
+    has (rescan with longer rows). Sources are visited in cell order, then index order,
+    whatever the thread count."""
     h2 = support * support
+    cap = slots.shape[1]
+    size = cand_j.shape[1]
     for b in prange(nblocks):
-        size = 256
-        bx = np.empty(size)
-        by = np.empty(size)
-        bz = np.empty(size)
-        bj = np.empty(size, dtype=np.int32)
-        r2 = np.empty(size)
+        bx = cand[b, 0]
+        by = cand[b, 1]
+        bz = cand[b, 2]
+        r2 = cand[b, 3]
+        bj = cand_j[b]
+        need[b] = 0
         for c in range(blocks[b, 0], blocks[b, 1]):
             if q_start[c + 1] == q_start[c]:
                 continue
@@ -122,25 +127,17 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                         else:              # cells cz-1..cz+1 are contiguous in the sort
                             c0 = base + max(cz - 1, 0)
                             c1 = base + min(cz + 1, dims[2] - 1)
-                        lo, hi = s_start[c0], s_start[c1 + 1]
-                        if m + hi - lo > size:
-                            size = 2 * (m + hi - lo)
-                            nx, ny, nz = np.empty(size), np.empty(size), np.empty(size)
-                            nj = np.empty(size, dtype=np.int32)
-                            nx[:m] = bx[:m]
-                            ny[:m] = by[:m]
-                            nz[:m] = bz[:m]
-                            nj[:m] = bj[:m]
-                            bx, by, bz, bj = nx, ny, nz, nj
-                        for s in range(lo, hi):
-                            j = s_particles[s]
-                            bx[m] = xs[j, 0]
-                            by[m] = xs[j, 1]
-                            bz[m] = xs[j, 2]
-                            bj[m] = j
+                        for s in range(s_start[c0], s_start[c1 + 1]):
+                            if m < size:
+                                j = s_particles[s]
+                                bx[m] = xs[j, 0]
+                                by[m] = xs[j, 1]
+                                bz[m] = xs[j, 2]
+                                bj[m] = j
                             m += 1
-            if r2.shape[0] < m:
-                r2 = np.empty(size)
+            if m > size:
+                need[b] = max(need[b], m)
+                continue
             for s in range(q_start[c], q_start[c + 1]):
                 i = q_particles[s]
                 qx, qy, qz = xq[i, 0], xq[i, 1], xq[i, 2]
@@ -288,6 +285,7 @@ class CellList:
 
 SLOTS = 64           # initial neighbours per query kept by the scan (grows on overflow)
 BLOCK_POINTS = 512   # query points per parallel work item of the scan
+CANDIDATES = 512     # initial candidate row per work item (27 cells × ~8 points; grows)
 
 
 class NeighborList:
@@ -299,8 +297,15 @@ class NeighborList:
         self.counts = np.zeros(capacity, dtype=np.int64)
         self.slots = np.zeros((capacity, SLOTS), dtype=np.int32)   # scan output, per query
         self.blocks = np.zeros((1, 2), dtype=np.int64)
+        self._alloc_candidates(max(capacity // BLOCK_POINTS + 1, 1), CANDIDATES)
         self._alloc(max(capacity * pairs_per_point, 1))
         self.nnz = 0
+
+    def _alloc_candidates(self, nblocks, length):
+        """Per-block scratch rows of the scan (no allocation inside the kernel)."""
+        self.cand = np.zeros((nblocks, 4, length))
+        self.cand_j = np.zeros((nblocks, length), dtype=np.int32)
+        self.need = np.zeros(nblocks, dtype=np.int64)
 
     def _alloc(self, nnz_cap):
         self.index = np.zeros(nnz_cap, dtype=np.int32)
@@ -319,12 +324,17 @@ class NeighborList:
         nblocks = cell_blocks(qcells.cell_start, g.ncells, BLOCK_POINTS, self.blocks)
         if self.slots.shape[0] < nq:
             self.slots = np.zeros((nq, self.slots.shape[1]), dtype=np.int32)
+        if self.cand_j.shape[0] < nblocks:
+            self._alloc_candidates(nblocks, self.cand_j.shape[1])
         while True:
             scan_neighbors(xq, qcells.cell_start, qcells.cell_particles, xs, cells.cell_start,
                            cells.cell_particles, g.dims, g.periodic, g.period, self.support,
-                           exclude_self, self_offset, self.blocks, nblocks, self.slots.shape[1],
-                           self.slots,
-                           self.counts)
+                           exclude_self, self_offset, self.blocks, nblocks, self.cand,
+                           self.cand_j, self.need, self.slots, self.counts)
+            longest = serial_max_int(self.need, nblocks)
+            if longest > 0:                          # a cell had more candidates than a row
+                self._alloc_candidates(self.cand_j.shape[0], int(longest * 1.25) + 1)
+                continue
             most = serial_max_int(self.counts, nq)
             if most <= self.slots.shape[1]:
                 break

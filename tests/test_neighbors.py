@@ -1,4 +1,4 @@
-"""Counting-sort grid + CSR neighbour lists against an O(N²) brute force."""
+"""Cell-by-cell neighbour scan + CSR lists against an O(N²) brute force."""
 import numpy as np
 import pytest
 
@@ -73,6 +73,27 @@ def test_periodic_matches_brute_force_minimum_image(periodic):
             j = nl.index[k]
             kk = nl.start[j] + list(nl.index[nl.start[j]:nl.start[j + 1]]).index(i)
             assert np.allclose(nl.grad[k], -nl.grad[kk], rtol=1e-12, atol=0)
+
+
+def test_dense_cluster_grows_buffers_and_keeps_order():
+    """~190 points per cell: candidate rows (512) and per-query slots (64) both overflow and
+    are regrown; the lists still equal brute force, and queries given in chunks get the
+    same lists in the same order."""
+    rng = np.random.default_rng(11)
+    x = rng.uniform(0, 0.3, (3000, 3))
+    h = 0.12
+    nl, _ = search(x, x, h)
+    assert nl.cand_j.shape[1] > 512 and nl.slots.shape[1] > 64
+    assert csr_sets(nl, len(x)) == naive_neighbors(x, x, h, (False,) * 3, None, True)
+    chunked = NeighborList(1000, h)        # queries given in chunks, with their offset
+    lo = x.min(axis=0) - h
+    grid = Grid(lo, x.max(axis=0) + h, h)
+    cells = CellList(len(x))
+    cells.build(grid, x, len(x))
+    chunked.build(x[1000:2000], 1000, x, cells, True, self_offset=1000)
+    def raw(lst, i):
+        return lst.index[lst.start[i]:lst.start[i + 1]].tolist()
+    assert [raw(chunked, i) for i in range(1000)] == [raw(nl, 1000 + i) for i in range(1000)]
 
 
 def test_short_periodic_axis_is_rejected():
