@@ -209,6 +209,19 @@ def permute_rows(a, order, n, scratch):
 
 
 @njit
+def inside_box(x, n, lo, hi, keep):
+    """Indices of the points x[:n] with lo ≤ x ≤ hi on every axis, in order, into keep;
+    returns their count (serial)."""
+    m = 0
+    for i in range(n):
+        if (lo[0] <= x[i, 0] <= hi[0] and lo[1] <= x[i, 1] <= hi[1]
+                and lo[2] <= x[i, 2] <= hi[2]):
+            keep[m] = i
+            m += 1
+    return m
+
+
+@njit
 def prefix_sum(counts, n, start):
     """start[0] = 0, start[i+1] = start[i] + counts[i]; returns the total."""
     start[0] = 0

@@ -8,7 +8,7 @@ import numpy as np
 
 from . import diagnostics, turbulence
 from .kernels import cubic_w
-from .neighbors import CellList, Grid, NeighborList, bounding_box, permute_rows
+from .neighbors import CellList, Grid, NeighborList, bounding_box, inside_box, permute_rows
 from .scenes import build_scene
 from .scenes.build import WALL_GAP
 from .scenes.emitter import Emitter, kinematic_inflow
@@ -180,16 +180,19 @@ class Simulation:
     def sort_by_cell(self):
         """Permute every per-particle array (method state included) into cell order, so that
         neighbour loops read memory nearly in sequence."""
+        n = self.st.n
+        self.permute_fluid(self.cells_f.cell_particles, n)
+        self.cells_f.mark_sorted(n)
+
+    def permute_fluid(self, order, m):
+        """Every per-particle array (method state included): new i <- old order[i], i < m."""
         st = self.st
-        n = st.n
-        order = self.cells_f.cell_particles[:n]
         for a in (st.x, st.v):
-            permute_rows(a, order, n, st.dv)
+            permute_rows(a, order, m, st.dv)
         col = st.tmp[0].reshape(-1, 1)
         for a in (st.kappa_div, st.kappa_density):
-            permute_rows(a.reshape(-1, 1), order, n, col)
-        self.model.permute(order, n)
-        self.cells_f.mark_sorted(n)
+            permute_rows(a.reshape(-1, 1), order, m, col)
+        self.model.permute(order, m)
 
     def compute_density(self):
         st = self.st
@@ -252,15 +255,11 @@ class Simulation:
         if self.removal is None:
             return
         st = self.st
-        x = st.x[:st.n]
-        inside = np.all((x >= self.removal[0]) & (x <= self.removal[1]), axis=1)
-        if inside.all():
+        keep = self.cells_f.cell_id            # scratch: free between neighbour searches
+        m = inside_box(st.x, st.n, self.removal[0], self.removal[1], keep)
+        if m == st.n:
             return
-        keep = np.flatnonzero(inside)
-        m = len(keep)
-        for a in (st.x, st.v, st.kappa_div, st.kappa_density):
-            a[:m] = a[keep]
-        self.model.permute(keep, m)
+        self.permute_fluid(keep, m)
         self.n_removed += st.n - m
         st.n = m
         self.lists_current = False

@@ -1,4 +1,7 @@
 """Interface every turbulence treatment implements (one module each, one registry line)."""
+import numpy as np
+
+from ..neighbors import permute_rows
 
 
 class TurbulenceModel:
@@ -21,9 +24,11 @@ class TurbulenceModel:
             self.omega[lo:hi] = 0.0
 
     def permute(self, order, n):
-        """Reorder per-particle state: new i <- old order[i] for i < n (order has length n)."""
+        """Reorder per-particle state: new i <- old order[i] for i < n (no allocation)."""
         if self.omega is not None:
-            self.omega[:n] = self.omega[order[:n]]
+            if getattr(self, "_scratch", None) is None:
+                self._scratch = np.empty_like(self.omega)
+            permute_rows(self.omega, order, n, self._scratch)
 
     def state_arrays(self):
         """Arrays to checkpoint."""
