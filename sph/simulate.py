@@ -1,6 +1,5 @@
 """The time loop: one step is a short sequence of phase calls (METHODS §1 order)."""
 import math
-import sys
 import time
 from collections import OrderedDict
 
