@@ -3,8 +3,8 @@
 One file, ``checkpoint.npz``, written atomically (temp file, fsync, rename): particle arrays
 (x, v, pressure warm starts, the method's state, moving solids), the grid layout (it fixes
 the cell order, hence the summation order), and a JSON record of the scalars and of the
-energy rows written so far. A checkpoint belongs to one resolved scene: resuming with another
-stops with a ConfigError.
+energy rows written so far. A checkpoint belongs to one resolved scene and one version of the
+engine's sources: resuming with another stops with a ConfigError.
 """
 import hashlib
 import io as _io
@@ -12,7 +12,7 @@ import json
 
 import numpy as np
 
-from .io import atomic_write_bytes
+from .io import atomic_write_bytes, engine_hash
 from .schema import ConfigError
 
 FORMAT = 1
@@ -36,6 +36,7 @@ def save(path, sim, record):
     meta = {
         "format": FORMAT,
         "scene": scene_fingerprint(sim.scene),
+        "engine": engine_hash(),
         "method": sim.scene["turbulence"]["method"],
         "n": n, "time": st.time, "dt": st.dt,
         "step_count": sim.step_count, "n_emitted": sim.n_emitted, "n_removed": sim.n_removed,
@@ -61,6 +62,10 @@ def load(path, scene):
     if meta.get("format") != FORMAT:
         raise ConfigError(f"--resume: checkpoint {path} has format {meta.get('format')}; "
                           f"this engine reads format {FORMAT}")
+    if meta.get("engine") != engine_hash():
+        raise ConfigError(f"--resume: checkpoint {path} was made by other engine sources "
+                          f"({meta.get('engine')}, now {engine_hash()}); delete it or run "
+                          f"without --resume")
     if meta["scene"] != scene_fingerprint(scene):
         raise ConfigError(f"--resume: checkpoint {path} was made with another scene config "
                           f"(method {meta['method']}); delete it or run without --resume")

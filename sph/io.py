@@ -1,4 +1,5 @@
 """Atomic writers and provenance."""
+import functools
 import json
 import os
 import platform
@@ -67,6 +68,22 @@ def csv_text(columns, rows):
     for row in rows:
         lines.append(",".join(_fmt(row[c]) for c in columns))
     return "\n".join(lines) + "\n"
+
+
+@functools.lru_cache(maxsize=None)
+def engine_hash(scenes_dir=None):
+    """sha256 (16 hex) of the engine's sources (sph/ without sph/study/) and, with scenes_dir,
+    of its scene files: what makes a result, apart from its resolved scene."""
+    import hashlib
+    h = hashlib.sha256()
+    pkg = Path(__file__).resolve().parent
+    files = sorted(p for p in pkg.rglob("*.py") if "study" not in p.relative_to(pkg).parts)
+    if scenes_dir is not None:
+        files += sorted(Path(scenes_dir).glob("*.yaml"))
+    for p in files:
+        h.update(str(p.relative_to(p.parents[1])).encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
 
 
 def git_commit():

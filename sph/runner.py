@@ -66,6 +66,7 @@ def run_to_dir(scene, out, threads=None, progress=None, command=None, resume=Fal
         "threads": nthreads,
         "versions": io.versions(),
         "git_commit": io.git_commit(),
+        "engine_sources": io.engine_hash(),
         "host": io.host(),
         **summary,
         "config": scene,

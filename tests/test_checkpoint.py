@@ -138,3 +138,21 @@ def test_pipeline_job_resumes_from_its_checkpoint(tmp_path):
     assert ((tmp_path / "cut" / "energy.csv").read_bytes()
             == (tmp_path / "ref" / "energy.csv").read_bytes())
     assert not part.exists()
+
+
+def test_checkpoint_of_other_engine_sources_is_refused(tmp_path, monkeypatch):
+    """A checkpoint binds the engine's sources too: after an engine change it is not resumed."""
+    from sph import checkpoint
+    from sph.scenes import load_scene
+    from sph.schema import ConfigError
+    from sph.simulate import Interrupted, run
+    scene = load_scene("dam_break", [("scale", "ci"), ("end_time", 0.1)])
+    path = tmp_path / "checkpoint.npz"
+    calls = iter(range(10 ** 6))
+    with pytest.raises(Interrupted):
+        run(scene, checkpoint=path, stop_requested=lambda: next(calls) >= 3)
+    assert checkpoint.matches(path, scene)
+    monkeypatch.setattr(checkpoint, "engine_hash", lambda: "0123456789abcdef")
+    assert not checkpoint.matches(path, scene)
+    with pytest.raises(ConfigError, match="other engine sources"):
+        checkpoint.load(path, scene)

@@ -1,5 +1,4 @@
 # Validate the config (before any job starts), plan the runs, name the targets.
-import hashlib
 import os
 import sys
 from pathlib import Path
@@ -8,6 +7,7 @@ from snakemake.exceptions import WorkflowError
 
 sys.path.insert(0, str(workflow.basedir))  # the sph package beside the Snakefile
 
+from sph.io import engine_hash  # noqa: E402
 from sph.schema import ConfigError  # noqa: E402
 from sph.scenes.loader import SCENES_DIR  # noqa: E402
 from sph.study.plan import validate_config  # noqa: E402
@@ -28,19 +28,7 @@ REF_DIR = REF_DIR if REF_DIR.is_absolute() else REPO / REF_DIR
 SCENES = [s["name"] for s in config["scenes"]]
 
 
-def engine_hash():
-    """Hash of the engine's sources and scene files: reference runs rerun when it changes."""
-    h = hashlib.sha256()
-    pkg = REPO / "sph"
-    files = sorted(p for p in pkg.rglob("*.py") if "study" not in p.relative_to(pkg).parts)
-    files += sorted(Path(SCENES_DIR).glob("*.yaml"))
-    for p in files:
-        h.update(str(p.relative_to(p.parents[1])).encode())
-        h.update(p.read_bytes())
-    return h.hexdigest()[:16]
-
-
-ENGINE_HASH = engine_hash()
+ENGINE_HASH = engine_hash(SCENES_DIR)   # reference runs rerun when the engine or a scene changes
 
 
 def run_spec(wildcards):
