@@ -20,6 +20,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from sph.io import atomic_write_text, table_csv
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 
@@ -98,12 +100,8 @@ def main(argv=None):
                      f"{st} | {x['kept']:.4f} | {x['max_over_E0']:.4f} | {x['rot_end']:.4g} |")
     text = "\n".join(lines) + "\n"
     print(text)
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "rotating_cylinder.md").write_text(text)
-    with open(RESULTS / "rotating_cylinder.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(res[0]))
-        w.writeheader()
-        w.writerows(res)
+    atomic_write_text(RESULTS / "rotating_cylinder.md", text)
+    atomic_write_text(RESULTS / "rotating_cylinder.csv", table_csv(res))
     return 0
 
 

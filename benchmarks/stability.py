@@ -20,6 +20,8 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from sph.io import atomic_write_text, table_csv
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 
@@ -98,12 +100,8 @@ def main(argv=None):
                      f"{x['max_rot']:.3g} | {x['steps']} | {x['loop_seconds']:.0f} |")
     text = "\n".join(lines) + "\n"
     print(text)
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    (RESULTS / "stability.md").write_text(text)
-    with open(RESULTS / "stability.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(res[0]))
-        w.writeheader()
-        w.writerows(res)
+    atomic_write_text(RESULTS / "stability.md", text)
+    atomic_write_text(RESULTS / "stability.csv", table_csv(res))
     return 0
 
 

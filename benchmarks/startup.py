@@ -22,7 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from sph.io import atomic_write_text, host  # noqa: E402
+from sph.io import atomic_write_text, host, table_csv  # noqa: E402
 
 
 def timed(cmd, env):
@@ -68,9 +68,7 @@ def main(argv=None):
           f"| cold (empty Numba cache, every kernel compiled) | {cold:.2f} |",
           f"| cached, median of {len(cached)} (min–max) | {statistics.median(cached):.2f} "
           f"({min(cached):.2f}–{max(cached):.2f}) |", ""]
-    csv = ["kind,run,wall_seconds,peak_mb"] + [
-        f"{r['kind']},{r['run']},{r['wall_seconds']!r},{r['peak_mb']!r}" for r in rows]
-    atomic_write_text(out / "startup.csv", "\n".join(csv) + "\n")
+    atomic_write_text(out / "startup.csv", table_csv(rows))
     atomic_write_text(out / "startup.md", "\n".join(md))
     print("\n".join(md))
 

@@ -25,6 +25,8 @@ import sys
 import time
 from pathlib import Path
 
+from sph.io import atomic_write_text
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 METHODS = ["none", "velocity_correction", "micropolar"]
@@ -152,10 +154,9 @@ def main(argv=None):
                      f"{100 * k['relative_min'][m]:.1f} % |")
     text = "\n".join(lines) + "\n"
     print(text)
-    RESULTS.mkdir(parents=True, exist_ok=True)
     stem = f"turbulence_cost_{a.scale}_{a.threads}t" + ("_kernels" if a.skip_runs else "")
-    (RESULTS / f"{stem}.md").write_text(text)
-    (RESULTS / f"{stem}.json").write_text(json.dumps(res, indent=2) + "\n")
+    atomic_write_text(RESULTS / f"{stem}.md", text)
+    atomic_write_text(RESULTS / f"{stem}.json", json.dumps(res, indent=2) + "\n")
     return 0
 
 

@@ -4,6 +4,7 @@ import sys
 from pathlib import Path
 
 from . import __version__, turbulence
+from .runner import DEFAULT_CHECKPOINT_MINUTES
 from .schema import ConfigError, describe
 
 EPILOG = """\
@@ -53,8 +54,10 @@ def _parser():
     r.add_argument("--resume", action="store_true",
                    help="continue from DIR/checkpoint.npz if it exists (the same resolved scene "
                         "is required); the energy curve equals an uninterrupted run's, byte for byte")
-    r.add_argument("--checkpoint-every", type=float, default=5.0, metavar="MINUTES",
-                   help="wall-clock minutes between checkpoints (default 5; 0 = after every step). "
+    r.add_argument("--checkpoint-every", type=float, default=DEFAULT_CHECKPOINT_MINUTES,
+                   metavar="MINUTES",
+                   help=f"wall-clock minutes between checkpoints (default "
+                        f"{DEFAULT_CHECKPOINT_MINUTES:g}; 0 = after every step). "
                         "SIGTERM/SIGINT also write one, then exit with status 130")
     sub.add_parser("scenes", help="list the scenes in config/scenes/")
     return p

@@ -70,6 +70,18 @@ def csv_text(columns, rows):
     return "\n".join(lines) + "\n"
 
 
+def table_csv(rows, columns=None):
+    """CSV text of dict rows (columns: the first row's keys; other keys are left out)."""
+    import csv
+    import io as _io
+    buf = _io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=columns or list(rows[0]), extrasaction="ignore",
+                       lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    return buf.getvalue()
+
+
 @functools.lru_cache(maxsize=None)
 def engine_hash(scenes_dir=None):
     """sha256 (16 hex) of the engine's sources (sph/ without sph/study/) and, with scenes_dir,

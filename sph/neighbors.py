@@ -265,11 +265,6 @@ class Grid:
             else:
                 self.dims[a] = max(1, int(math.floor((hi[a] - lo[a]) / support)) + 1)
         self.ncells = int(self.dims.prod())
-        self.cell_start = np.zeros(self.ncells + 1, dtype=np.int64)
-
-    def same_layout(self, other):
-        return (other is not None and np.array_equal(self.origin, other.origin)
-                and np.array_equal(self.dims, other.dims))
 
 
 class CellList:

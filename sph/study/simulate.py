@@ -8,10 +8,11 @@ from pathlib import Path
 from ..checkpoint import NAME as CHECKPOINT
 from ..checkpoint import matches as checkpoint_matches
 from ..progress import Progress
+from ..runner import DEFAULT_CHECKPOINT_MINUTES
 from .plan import Run, load_run_scene
 
 
-def run_job(run, out_dir, threads=None, log=None, checkpoint_minutes=5.0):
+def run_job(run, out_dir, threads=None, log=None, checkpoint_minutes=DEFAULT_CHECKPOINT_MINUTES):
     """Simulate run (a plan.Run or its dict) into out_dir: energy.csv, timing.csv, run.json
     and, where the scene writes them, frames/.
 
