@@ -4,6 +4,8 @@ import numba
 # Module-level kernels only: the disk cache silently skips closures and jitclasses.
 njit = numba.njit(cache=True, fastmath=False)
 pnjit = numba.njit(cache=True, fastmath=False, parallel=True)
+# Inlined into the caller's Numba IR, so a loop calling it can still be vectorised.
+inline_njit = numba.njit(cache=True, fastmath=False, inline="always")
 prange = numba.prange
 
 

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from .jit import njit, pnjit, prange
-from .kernels import cubic_grad_factor, cubic_w
+from .kernels import cubic_w_and_grad_factor
 
 
 @njit
@@ -142,44 +142,62 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                 i = q_particles[s]
                 qx, qy, qz = xq[i, 0], xq[i, 1], xq[i, 2]
                 if periodic[0] or periodic[1] or periodic[2]:
-                    for t in range(m):
+                    for t in range(np.uint64(m)):
                         dx = min_image(qx - bx[t], period[0], periodic[0])
                         dy = min_image(qy - by[t], period[1], periodic[1])
                         dz = min_image(qz - bz[t], period[2], periodic[2])
                         r2[t] = dx * dx + dy * dy + dz * dz
                 else:                      # branch-free, so the compiler vectorises it
-                    for t in range(m):
+                    for t in range(np.uint64(m)):
                         dx = qx - bx[t]
                         dy = qy - by[t]
                         dz = qz - bz[t]
                         r2[t] = dx * dx + dy * dy + dz * dz
+                me = i + self_offset if exclude_self else -1
                 cnt = 0
-                for t in range(m):
-                    if r2[t] < h2 and not (exclude_self and bj[t] == i + self_offset):
-                        if cnt < cap:
-                            slots[i, cnt] = bj[t]
-                        cnt += 1
+                for t in range(np.uint64(m)):      # branch-free: a hit is unpredictable
+                    hit = (r2[t] < h2) & (bj[t] != me)
+                    if cnt < cap:
+                        slots[i, cnt] = bj[t]
+                    cnt += hit
                 counts[i] = cnt
 
 
 @pnjit
 def write_pairs(xq, nq, xs, periodic, period, support, slots, start, index, w, grad):
-    """CSR entries of each query from its slots, with W_ij and ∇W_ij (gradient w.r.t. x_i)."""
-    for i in prange(nq):
-        k = start[i]
-        for t in range(start[i + 1] - start[i]):
-            j = slots[i, t]
-            dx = min_image(xq[i, 0] - xs[j, 0], period[0], periodic[0])
-            dy = min_image(xq[i, 1] - xs[j, 1], period[1], periodic[1])
-            dz = min_image(xq[i, 2] - xs[j, 2], period[2], periodic[2])
-            r = math.sqrt(dx * dx + dy * dy + dz * dz)
-            f = cubic_grad_factor(r, support)
-            index[k] = j
-            w[k] = cubic_w(r, support)
-            grad[k, 0] = f * dx
-            grad[k, 1] = f * dy
-            grad[k, 2] = f * dz
-            k += 1
+    """CSR entries of each query from its slots, with W_ij and ∇W_ij (gradient w.r.t. x_i).
+    Without periodic axes the loop is branch-free and vectorises (same bits either way)."""
+    if periodic[0] or periodic[1] or periodic[2]:
+        for i in prange(nq):
+            s = start[i]
+            for k in range(s, start[i + 1]):
+                j = np.uint32(slots[i, k - s])
+                dx = min_image(xq[i, 0] - xs[j, 0], period[0], periodic[0])
+                dy = min_image(xq[i, 1] - xs[j, 1], period[1], periodic[1])
+                dz = min_image(xq[i, 2] - xs[j, 2], period[2], periodic[2])
+                wk, f = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
+                index[k] = j
+                w[k] = wk
+                grad[0, k] = f * dx
+                grad[1, k] = f * dy
+                grad[2, k] = f * dz
+    else:
+        for i in prange(nq):
+            x0 = xq[i, 0]
+            x1 = xq[i, 1]
+            x2 = xq[i, 2]
+            s = start[i]
+            for k in range(s, start[i + 1]):
+                j = np.uint32(slots[i, k - s])
+                dx = x0 - xs[j, 0]
+                dy = x1 - xs[j, 1]
+                dz = x2 - xs[j, 2]
+                wk, f = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
+                index[k] = j
+                w[k] = wk
+                grad[0, k] = f * dx
+                grad[1, k] = f * dy
+                grad[2, k] = f * dz
 
 
 @njit
@@ -226,7 +244,7 @@ def prefix_sum(counts, n, start):
     """start[0] = 0, start[i+1] = start[i] + counts[i]; returns the total."""
     start[0] = 0
     for i in range(n):
-        start[i + 1] = start[i] + counts[i]
+        start[i + 1] = start[i] + np.uint64(counts[i])
     return start[n]
 
 
@@ -297,11 +315,15 @@ CANDIDATES = 512     # initial candidate row per work item (27 cells × ~8 point
 
 
 class NeighborList:
-    """CSR neighbour list with per-pair W and ∇W; buffers grow, never shrink."""
+    """CSR neighbour list with per-pair W and ∇W; buffers grow, never shrink.
+
+    start (uint64) and index (uint32) are unsigned so that Numba emits no negative-index
+    wraparound in the pair loops, and ∇W is stored by component (grad[c, k]): together about
+    twice the pair throughput of signed indices and (k, 3) rows, with the same bits."""
 
     def __init__(self, capacity, support, pairs_per_point=40):
         self.support = support
-        self.start = np.zeros(capacity + 1, dtype=np.int64)
+        self.start = np.zeros(capacity + 1, dtype=np.uint64)
         self.counts = np.zeros(capacity, dtype=np.int64)
         self.slots = np.zeros((capacity, SLOTS), dtype=np.int32)   # scan output, per query
         self.blocks = np.zeros((1, 2), dtype=np.int64)
@@ -316,9 +338,9 @@ class NeighborList:
         self.need = np.zeros(nblocks, dtype=np.int64)
 
     def _alloc(self, nnz_cap):
-        self.index = np.zeros(nnz_cap, dtype=np.int32)
+        self.index = np.zeros(nnz_cap, dtype=np.uint32)
         self.w = np.zeros(nnz_cap)
-        self.grad = np.zeros((nnz_cap, 3))
+        self.grad = np.zeros((3, nnz_cap))
 
     def build(self, xq, nq, xs, cells, exclude_self, qcells=None, self_offset=0):
         """Neighbours in xs (sorted into cells) of xq[:nq]; qcells: xq sorted into the same
@@ -347,7 +369,7 @@ class NeighborList:
             if most <= self.slots.shape[1]:
                 break
             self.slots = np.zeros((self.slots.shape[0], int(most * 1.25) + 1), dtype=np.int32)
-        self.nnz = prefix_sum(self.counts, nq, self.start)
+        self.nnz = int(prefix_sum(self.counts, nq, self.start))
         if self.nnz > self.index.shape[0]:
             self._alloc(int(self.nnz * 1.25) + 1)
         write_pairs(xq, nq, xs, g.periodic, g.period, self.support, self.slots, self.start,

@@ -15,9 +15,9 @@ def difference_curl(n, mass, rho, f, ff_start, ff_index, ff_grad, with_boundary,
             dx = f[i, 0] - f[j, 0]
             dy = f[i, 1] - f[j, 1]
             dz = f[i, 2] - f[j, 2]
-            gx = ff_grad[k, 0]
-            gy = ff_grad[k, 1]
-            gz = ff_grad[k, 2]
+            gx = ff_grad[0, k]
+            gy = ff_grad[1, k]
+            gz = ff_grad[2, k]
             cx += mass * (dy * gz - dz * gy)
             cy += mass * (dz * gx - dx * gz)
             cz += mass * (dx * gy - dy * gx)
@@ -28,9 +28,9 @@ def difference_curl(n, mass, rho, f, ff_start, ff_index, ff_grad, with_boundary,
                 dx = f[i, 0] - f_b[b, 0]
                 dy = f[i, 1] - f_b[b, 1]
                 dz = f[i, 2] - f_b[b, 2]
-                gx = fb_grad[k, 0]
-                gy = fb_grad[k, 1]
-                gz = fb_grad[k, 2]
+                gx = fb_grad[0, k]
+                gy = fb_grad[1, k]
+                gz = fb_grad[2, k]
                 cx += mb * (dy * gz - dz * gy)
                 cy += mb * (dz * gx - dx * gz)
                 cz += mb * (dx * gy - dy * gx)

@@ -12,8 +12,8 @@ from .scenes import build_scene
 from .scenes.build import WALL_GAP
 from .scenes.emitter import Emitter, kinematic_inflow
 from .solvers import dfsph
-from .solvers.forces import (add_viscosity, advance_position, advance_velocity, serial_max,
-                             set_gravity, speed_squared)
+from .solvers.forces import (add_viscosity, advance_position, advance_velocity, particle_volumes,
+                             serial_max, set_gravity, speed_squared)
 
 PHASES = ["neighbors", "density", "factors", "divergence_solve", "non_pressure", "density_solve",
           "integration", "diagnostics"]
@@ -43,6 +43,7 @@ class State:
         self.rho, self.factor, self.div, self.source, self.error, self.k = (z1() for _ in range(6))
         self.kappa_div, self.kappa_density = z1(), z1()
         self.speed2 = z1()
+        self.volume = z1()                  # V_i = m/ρ_i (viscosity)
         self.tmp = np.zeros((4, cap))
         self.n_neighbors = np.zeros(cap, dtype=np.int64)
         self.xb = built["xb"]
@@ -209,7 +210,8 @@ class Simulation:
         set_gravity(st.n, st.gravity, st.a)
         self.model.apply(st)
         if self.scene["viscosity"] > 0:
-            add_viscosity(st.n, st.x, st.v, st.rho, st.mass, self.scene["viscosity"], st.support,
+            particle_volumes(st.n, st.mass, st.rho, st.volume)
+            add_viscosity(st.n, st.x, st.v, st.volume, self.scene["viscosity"], st.support,
                           st.ff.start, st.ff.index, st.ff.grad, st.periodic, st.period, st.a)
 
     def max_speed(self):

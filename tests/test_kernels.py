@@ -63,3 +63,27 @@ def test_gradient_2d_matches_finite_difference():
         eps = 1e-7
         fd = (cubic_w_2d(r + eps, h) - cubic_w_2d(r - eps, h)) / (2 * eps)
         assert abs(cubic_grad_factor_2d(r, h) * r - fd) < 1e-5 * abs(fd) + 1e-6
+
+
+def test_fused_kernel_has_the_bits_of_the_branchy_pair():
+    """The select-form (W, f) the neighbour list stores equals cubic_w / cubic_grad_factor to
+    the last bit, at the branch points (0, 1e-9, h/2, h and their neighbours) and in between,
+    also inside a vectorised loop over pairs (tests/test_neighbors checks the stored lists)."""
+    from numba import njit
+
+    from sph.kernels import cubic_w_and_grad_factor
+
+    @njit
+    def both(r, h, w, f):
+        for k in range(r.shape[0]):              # the shape of the loop in write_pairs
+            w[k], f[k] = cubic_w_and_grad_factor(r[k], h)
+
+    rng = np.random.default_rng(3)
+    for h in (0.0424, 0.1, 1.0):
+        marks = np.array([0.0, 1e-9, 0.5 * h, h])
+        near = np.concatenate([np.nextafter(marks, -1.0), marks, np.nextafter(marks, 2.0 * h)])
+        r = np.concatenate([np.abs(near), rng.uniform(0.0, 1.1 * h, 20000), [2.0 * h]])
+        w, f = np.empty_like(r), np.empty_like(r)
+        both(r, h, w, f)
+        assert np.array_equal(w, [cubic_w(x, h) for x in r])
+        assert np.array_equal(f, [cubic_grad_factor(x, h) for x in r])

@@ -72,7 +72,7 @@ def test_periodic_matches_brute_force_minimum_image(periodic):
         for k in range(nl.start[i], nl.start[i + 1]):
             j = nl.index[k]
             kk = nl.start[j] + list(nl.index[nl.start[j]:nl.start[j + 1]]).index(i)
-            assert np.allclose(nl.grad[k], -nl.grad[kk], rtol=1e-12, atol=0)
+            assert np.allclose(nl.grad[:, k], -nl.grad[:, kk], rtol=1e-12, atol=0)
 
 
 def test_dense_cluster_grows_buffers_and_keeps_order():
@@ -99,3 +99,28 @@ def test_dense_cluster_grows_buffers_and_keeps_order():
 def test_short_periodic_axis_is_rejected():
     with pytest.raises(ValueError, match="periodic axis"):
         Grid([0, 0, 0], [1, 1, 0.2], 0.1, (False, False, True), [0, 0, 0.2])
+
+
+@pytest.mark.parametrize("periodic", [(False, False, False), (True, False, True)])
+def test_stored_w_and_grad_are_the_kernel_at_each_pair(periodic):
+    """Per pair, W and ∇W = f·x_ij equal cubic_w / cubic_grad_factor evaluated directly, bit
+    for bit, on the vectorised (no periodic axis) and on the periodic path; coincident points
+    (r = 0) get W(0) and ∇W = 0."""
+    from sph.kernels import cubic_grad_factor, cubic_w
+    rng = np.random.default_rng(11)
+    lo, hi = np.zeros(3), np.array([1.0, 0.8, 0.6])
+    x = rng.uniform(lo, hi, (700, 3))
+    x[1] = x[0]                                    # a coincident pair
+    h = 0.13
+    nl, period = search(x, x, h, periodic, lo, hi)
+    for i in range(len(x)):
+        for k in range(nl.start[i], nl.start[i + 1]):
+            d = x[i] - x[nl.index[k]]
+            for a in range(3):
+                if periodic[a]:
+                    d[a] -= period[a] * np.rint(d[a] / period[a])
+            r = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            assert nl.w[k] == cubic_w(r, h)
+            assert np.array_equal(nl.grad[:, k], cubic_grad_factor(r, h) * d)
+    k0 = int(nl.start[0]) + nl.index[nl.start[0]:nl.start[1]].tolist().index(1)
+    assert nl.w[k0] == cubic_w(0.0, h) and not nl.grad[:, k0].any()

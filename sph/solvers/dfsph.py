@@ -31,18 +31,18 @@ def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_index, fb_grad, vol_
         gz = 0.0
         sq = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
-            ax = vol * ff_grad[k, 0]
-            ay = vol * ff_grad[k, 1]
-            az = vol * ff_grad[k, 2]
+            ax = vol * ff_grad[0, k]
+            ay = vol * ff_grad[1, k]
+            az = vol * ff_grad[2, k]
             gx += ax
             gy += ay
             gz += az
             sq += ax * ax + ay * ay + az * az
         for k in range(fb_start[i], fb_start[i + 1]):
             vb = vol_b[fb_index[k]]
-            gx += vb * fb_grad[k, 0]
-            gy += vb * fb_grad[k, 1]
-            gz += vb * fb_grad[k, 2]
+            gx += vb * fb_grad[0, k]
+            gy += vb * fb_grad[1, k]
+            gz += vb * fb_grad[2, k]
         s = gx * gx + gy * gy + gz * gz + sq
         factor[i] = 1.0 / s if s > 1e-5 else 0.0
 
@@ -55,13 +55,13 @@ def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_ind
         s = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[k]
-            s += vol * ((v[i, 0] - v[j, 0]) * ff_grad[k, 0] + (v[i, 1] - v[j, 1]) * ff_grad[k, 1]
-                        + (v[i, 2] - v[j, 2]) * ff_grad[k, 2])
+            s += vol * ((v[i, 0] - v[j, 0]) * ff_grad[0, k] + (v[i, 1] - v[j, 1]) * ff_grad[1, k]
+                        + (v[i, 2] - v[j, 2]) * ff_grad[2, k])
         for k in range(fb_start[i], fb_start[i + 1]):
             b = fb_index[k]
-            s += vol_b[b] * ((v[i, 0] - v_b[b, 0]) * fb_grad[k, 0]
-                             + (v[i, 1] - v_b[b, 1]) * fb_grad[k, 1]
-                             + (v[i, 2] - v_b[b, 2]) * fb_grad[k, 2])
+            s += vol_b[b] * ((v[i, 0] - v_b[b, 0]) * fb_grad[0, k]
+                             + (v[i, 1] - v_b[b, 1]) * fb_grad[1, k]
+                             + (v[i, 2] - v_b[b, 2]) * fb_grad[2, k])
         div[i] = s
 
 
@@ -96,14 +96,14 @@ def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, fb_start, fb_index
         az = 0.0
         for m in range(ff_start[i], ff_start[i + 1]):
             c = vol * (ki + k[ff_index[m]])
-            ax += c * ff_grad[m, 0]
-            ay += c * ff_grad[m, 1]
-            az += c * ff_grad[m, 2]
+            ax += c * ff_grad[0, m]
+            ay += c * ff_grad[1, m]
+            az += c * ff_grad[2, m]
         for m in range(fb_start[i], fb_start[i + 1]):
             c = vol_b[fb_index[m]] * ki
-            ax += c * fb_grad[m, 0]
-            ay += c * fb_grad[m, 1]
-            az += c * fb_grad[m, 2]
+            ax += c * fb_grad[0, m]
+            ay += c * fb_grad[1, m]
+            az += c * fb_grad[2, m]
         dv[i, 0] = -ax
         dv[i, 1] = -ay
         dv[i, 2] = -az
@@ -118,11 +118,11 @@ def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, fb_start, fb_index, f
         s = 0.0
         for m in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[m]
-            s += vol * ((dv[i, 0] - dv[j, 0]) * ff_grad[m, 0] + (dv[i, 1] - dv[j, 1]) * ff_grad[m, 1]
-                        + (dv[i, 2] - dv[j, 2]) * ff_grad[m, 2])
+            s += vol * ((dv[i, 0] - dv[j, 0]) * ff_grad[0, m] + (dv[i, 1] - dv[j, 1]) * ff_grad[1, m]
+                        + (dv[i, 2] - dv[j, 2]) * ff_grad[2, m])
         for m in range(fb_start[i], fb_start[i + 1]):
-            s += vol_b[fb_index[m]] * (dv[i, 0] * fb_grad[m, 0] + dv[i, 1] * fb_grad[m, 1]
-                                       + dv[i, 2] * fb_grad[m, 2])
+            s += vol_b[fb_index[m]] * (dv[i, 0] * fb_grad[0, m] + dv[i, 1] * fb_grad[1, m]
+                                       + dv[i, 2] * fb_grad[2, m])
         r = -source[i] - s
         kn = k[i] - relax * factor[i] * r
         if tension:

@@ -15,24 +15,36 @@ def set_gravity(n, gravity, a):
 
 
 @pnjit
-def add_viscosity(n, x, v, rho, mass, nu, support, ff_start, ff_index, ff_grad, periodic, period, a):
-    """a_i += 2(d+2) ν Σ_j V_j (v_ij·x_ij)/(|x_ij|² + 0.01h²) ∇W_ij, d = 3, V_j = m/ρ_j."""
+def particle_volumes(n, mass, rho, vol):
+    """V_i = m/ρ_i."""
+    for i in prange(n):
+        vol[i] = mass / rho[i]
+
+
+@pnjit
+def add_viscosity(n, x, v, vol, nu, support, ff_start, ff_index, ff_grad, periodic, period, a):
+    """a_i += 2(d+2) ν Σ_j V_j (v_ij·x_ij)/(|x_ij|² + 0.01h²) ∇W_ij, d = 3, V_j = m/ρ_j (vol)."""
     c = 10.0 * nu
     eps = 0.01 * support * support
+    wrap = periodic[0] or periodic[1] or periodic[2]
     for i in prange(n):
         ax = 0.0
         ay = 0.0
         az = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[k]
-            dx = min_image(x[i, 0] - x[j, 0], period[0], periodic[0])
-            dy = min_image(x[i, 1] - x[j, 1], period[1], periodic[1])
-            dz = min_image(x[i, 2] - x[j, 2], period[2], periodic[2])
+            dx = x[i, 0] - x[j, 0]
+            dy = x[i, 1] - x[j, 1]
+            dz = x[i, 2] - x[j, 2]
+            if wrap:
+                dx = min_image(dx, period[0], periodic[0])
+                dy = min_image(dy, period[1], periodic[1])
+                dz = min_image(dz, period[2], periodic[2])
             vx = (v[i, 0] - v[j, 0]) * dx + (v[i, 1] - v[j, 1]) * dy + (v[i, 2] - v[j, 2]) * dz
-            s = mass / rho[j] * vx / (dx * dx + dy * dy + dz * dz + eps)
-            ax += s * ff_grad[k, 0]
-            ay += s * ff_grad[k, 1]
-            az += s * ff_grad[k, 2]
+            s = vol[j] * vx / (dx * dx + dy * dy + dz * dz + eps)
+            ax += s * ff_grad[0, k]
+            ay += s * ff_grad[1, k]
+            az += s * ff_grad[2, k]
         a[i, 0] += c * ax
         a[i, 1] += c * ay
         a[i, 2] += c * az

@@ -38,9 +38,9 @@ def micropolar_rates(n, mass, rho, omega, curl_v, transfer_coefficient, angular_
             dx = wix - omega[j, 0]
             dy = wiy - omega[j, 1]
             dz = wiz - omega[j, 2]
-            gx = ff_grad[k, 0]
-            gy = ff_grad[k, 1]
-            gz = ff_grad[k, 2]
+            gx = ff_grad[0, k]
+            gy = ff_grad[1, k]
+            gz = ff_grad[2, k]
             cx += mass * (dy * gz - dz * gy)         # Σ_F m_j (ω_i − ω_j) × ∇W_ij
             cy += mass * (dz * gx - dx * gz)
             cz += mass * (dx * gy - dy * gx)
@@ -52,9 +52,9 @@ def micropolar_rates(n, mass, rho, omega, curl_v, transfer_coefficient, angular_
             for k in range(fb_start[i], fb_start[i + 1]):
                 b = fb_index[k]
                 mb = density0 * vol_b[b]
-                gx = fb_grad[k, 0]
-                gy = fb_grad[k, 1]
-                gz = fb_grad[k, 2]
+                gx = fb_grad[0, k]
+                gy = fb_grad[1, k]
+                gz = fb_grad[2, k]
                 cx += mb * (wiy * gz - wiz * gy)     # Σ_B ρ0 V_b (ω_i − 0) × ∇W_ib
                 cy += mb * (wiz * gx - wix * gz)
                 cz += mb * (wix * gy - wiy * gx)
