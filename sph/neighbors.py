@@ -5,6 +5,7 @@ cell then by particle index, so they do not depend on the thread count.
 """
 import math
 
+import numba
 import numpy as np
 
 from .jit import njit, pnjit, prange
@@ -80,7 +81,7 @@ def cell_blocks(cell_start, ncells, target, blocks):
 
 @pnjit
 def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, periodic, period,
-                   support, exclude_self, self_offset, blocks, nblocks, cand, cand_j, need,
+                   support, exclude_self, self_offset, blocks, nblocks, nt, cand, cand_j, need,
                    slots, counts):
     """Neighbours of every query point, cell by cell: the sources of a cell's 27-cell
     neighbourhood are copied once into a contiguous buffer and tested against each query of
@@ -89,11 +90,15 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
     i + self_offset. Block b's candidates go to its rows cand[b] (x, y, z, r²) and cand_j[b];
     a cell with more candidates than a row holds is skipped and need[b] says how many it
     has (rescan with longer rows). Sources are visited in cell order, then index order,
-    whatever the thread count."""
+    whatever the thread count; nt (the thread count) only interleaves the blocks."""
     h2 = support * support
     cap = slots.shape[1]
     size = cand_j.shape[1]
-    for b in prange(nblocks):
+    per = (nblocks + nt - 1) // nt
+    for p in prange(per * nt):     # thread t gets blocks t, t + nt, ...: dense and sparse
+        b = (p % per) * nt + p // per          # regions spread over all threads
+        if b >= nblocks:
+            continue
         bx = cand[b, 0]
         by = cand[b, 1]
         bz = cand[b, 2]
@@ -359,8 +364,9 @@ class NeighborList:
         while True:
             scan_neighbors(xq, qcells.cell_start, qcells.cell_particles, xs, cells.cell_start,
                            cells.cell_particles, g.dims, g.periodic, g.period, self.support,
-                           exclude_self, self_offset, self.blocks, nblocks, self.cand,
-                           self.cand_j, self.need, self.slots, self.counts)
+                           exclude_self, self_offset, self.blocks, nblocks,
+                           numba.get_num_threads(), self.cand, self.cand_j, self.need,
+                           self.slots, self.counts)
             longest = serial_max_int(self.need, nblocks)
             if longest > 0:                          # a cell had more candidates than a row
                 self._alloc_candidates(self.cand_j.shape[0], int(longest * 1.25) + 1)

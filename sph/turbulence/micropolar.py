@@ -13,15 +13,17 @@ import numpy as np
 
 from ..jit import pnjit, prange
 from ..operators import difference_curl
+from ..solvers.forces import particle_volumes
 from ..schema import Key
 from .base import TurbulenceModel
 
 
 @pnjit
-def micropolar_rates(n, mass, rho, omega, curl_v, transfer_coefficient, angular_viscosity,
+def micropolar_rates(n, mass, rho, vol, omega, curl_v, transfer_coefficient, angular_viscosity,
                      inverse_inertia, dt, ff_start, ff_index, ff_w, ff_grad, with_boundary,
                      density0, vol_b, fb_start, fb_index, fb_grad, a, omega_dot):
-    """a_i += ν_t ∇×ω (back-coupling, ω_b = 0); omega_dot_i = ω̇_i (angular acceleration)."""
+    """a_i += ν_t ∇×ω (back-coupling, ω_b = 0); omega_dot_i = ω̇_i (angular acceleration);
+    vol_i = m/ρ_i."""
     c_zeta = inverse_inertia * angular_viscosity / dt
     for i in prange(n):
         wix = omega[i, 0]
@@ -44,7 +46,7 @@ def micropolar_rates(n, mass, rho, omega, curl_v, transfer_coefficient, angular_
             cx += mass * (dy * gz - dz * gy)         # Σ_F m_j (ω_i − ω_j) × ∇W_ij
             cy += mass * (dz * gx - dx * gz)
             cz += mass * (dx * gy - dy * gx)
-            s = mass / rho[j] * ff_w[k]              # V_j W_ij
+            s = vol[j] * ff_w[k]                     # V_j W_ij
             lx += s * dx                             # Σ_F V_j (ω_i − ω_j) W_ij
             ly += s * dy
             lz += s * dz
@@ -99,6 +101,7 @@ class Micropolar(TurbulenceModel):
         self.omega = np.zeros((capacity, 3))
         self.curl = np.zeros((capacity, 3))        # (∇×v)^diff with boundary terms (eq. 6)
         self.omega_dot = np.zeros((capacity, 3))   # ω̇
+        self.volume = np.zeros(capacity)           # V_i = m/ρ_i
         self.with_boundary = True
 
     def apply(self, st):
@@ -107,10 +110,11 @@ class Micropolar(TurbulenceModel):
         wb = self.with_boundary and len(st.xb) > 0
         difference_curl(n, st.mass, st.rho, st.v, ff.start, ff.index, ff.grad, wb, st.density0,
                         st.vol_b, st.v_b, fb.start, fb.index, fb.grad, self.curl)   # eq. 6
-        micropolar_rates(n, st.mass, st.rho, self.omega, self.curl, self.transfer_coefficient,
-                         self.angular_viscosity, self.inverse_inertia, st.dt, ff.start, ff.index,
-                         ff.w, ff.grad, wb, st.density0, st.vol_b, fb.start, fb.index, fb.grad,
-                         st.a, self.omega_dot)
+        particle_volumes(n, st.mass, st.rho, self.volume)
+        micropolar_rates(n, st.mass, st.rho, self.volume, self.omega, self.curl,
+                         self.transfer_coefficient, self.angular_viscosity, self.inverse_inertia,
+                         st.dt, ff.start, ff.index, ff.w, ff.grad, wb, st.density0, st.vol_b,
+                         fb.start, fb.index, fb.grad, st.a, self.omega_dot)
         euler_angular_velocity(n, st.dt, self.omega_dot, self.omega)
 
 

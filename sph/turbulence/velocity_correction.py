@@ -41,15 +41,20 @@ def gather_velocity_correction(n, x, delta_omega, radius, support, free_vortex, 
     r2 = radius * radius
     cut = support * (1.0 - 1e-9)
     cut2 = cut * cut
+    wrap = periodic[0] or periodic[1] or periodic[2]
     for j in prange(n):
         sx = 0.0
         sy = 0.0
         sz = 0.0
         for k in range(ff_start[j], ff_start[j + 1]):
             i = ff_index[k]
-            dx = min_image(x[j, 0] - x[i, 0], period[0], periodic[0])
-            dy = min_image(x[j, 1] - x[i, 1], period[1], periodic[1])
-            dz = min_image(x[j, 2] - x[i, 2], period[2], periodic[2])
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            dz = x[j, 2] - x[i, 2]
+            if wrap:
+                dx = min_image(dx, period[0], periodic[0])
+                dy = min_image(dy, period[1], periodic[1])
+                dz = min_image(dz, period[2], periodic[2])
             q2 = dx * dx + dy * dy + dz * dz
             if q2 >= cut2:
                 continue
