@@ -205,6 +205,13 @@ def write_pairs(xq, nq, xs, periodic, period, support, slots, start, index, w, g
                 grad[2, k] = f * dz
 
 
+@pnjit
+def gather_into(m, index, values, out):
+    """out[k] = values[index[k]] for k < m."""
+    for k in prange(m):
+        out[k] = values[index[k]]
+
+
 @njit
 def serial_max_int(a, n):
     m = 0
@@ -326,8 +333,9 @@ class NeighborList:
     wraparound in the pair loops, and ∇W is stored by component (grad[c, k]): together about
     twice the pair throughput of signed indices and (k, 3) rows, with the same bits."""
 
-    def __init__(self, capacity, support, pairs_per_point=40):
+    def __init__(self, capacity, support, pairs_per_point=40, with_weight=False):
         self.support = support
+        self.with_weight = with_weight      # keep source_weight[k] = weight[index[k]] per pair
         self.start = np.zeros(capacity + 1, dtype=np.uint64)
         self.counts = np.zeros(capacity, dtype=np.int64)
         self.slots = np.zeros((capacity, SLOTS), dtype=np.int32)   # scan output, per query
@@ -346,10 +354,13 @@ class NeighborList:
         self.index = np.zeros(nnz_cap, dtype=np.uint32)
         self.w = np.zeros(nnz_cap)
         self.grad = np.zeros((3, nnz_cap))
+        self.source_weight = np.zeros(nnz_cap if self.with_weight else 1)
 
-    def build(self, xq, nq, xs, cells, exclude_self, qcells=None, self_offset=0):
+    def build(self, xq, nq, xs, cells, exclude_self, qcells=None, self_offset=0,
+              source_weight=None):
         """Neighbours in xs (sorted into cells) of xq[:nq]; qcells: xq sorted into the same
-        grid (built here when not given); exclude_self: query i is source i + self_offset."""
+        grid (built here when not given); exclude_self: query i is source i + self_offset;
+        source_weight (lists made with_weight): a per-source value copied to every pair."""
         g = cells.grid
         if qcells is None:
             qcells = CellList(nq)
@@ -380,3 +391,5 @@ class NeighborList:
             self._alloc(int(self.nnz * 1.25) + 1)
         write_pairs(xq, nq, xs, g.periodic, g.period, self.support, self.slots, self.start,
                     self.index, self.w, self.grad)
+        if source_weight is not None:
+            gather_into(self.nnz, self.index, source_weight, self.source_weight)

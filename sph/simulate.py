@@ -52,7 +52,7 @@ class State:
         self.vol_b = built["vol_b"]
         self.body = built["body"]
         self.ff = NeighborList(cap, self.support)
-        self.fb = NeighborList(cap, self.support, pairs_per_point=8)   # grows when needed
+        self.fb = NeighborList(cap, self.support, pairs_per_point=8, with_weight=True)
         self.dt = scene["max_time_step"]
         self.time = 0.0
         per = scene["periodic"]
@@ -172,7 +172,8 @@ class Simulation:
         if len(st.xb):
             if moving:
                 self.cells_b.build(self.grid, st.xb, len(st.xb))
-            st.fb.build(st.x, st.n, st.xb, self.cells_b, False, self.cells_f)
+            st.fb.build(st.x, st.n, st.xb, self.cells_b, False, self.cells_f,
+                        source_weight=st.vol_b)     # V_b per pair: no gather in the solver
         else:
             st.fb.start[:st.n + 1] = 0
             st.fb.nnz = 0
@@ -197,13 +198,13 @@ class Simulation:
     def compute_density(self):
         st = self.st
         dfsph.compute_density(st.n, st.mass, cubic_w(0.0, st.support), st.ff.start, st.ff.w,
-                              st.fb.start, st.fb.index, st.fb.w, st.vol_b, st.density0, st.rho,
+                              st.fb.start, st.fb.source_weight, st.fb.w, st.density0, st.rho,
                               st.n_neighbors)
 
     def compute_factors(self):
         st = self.st
-        dfsph.compute_factors(st.n, st.vol, st.ff.start, st.ff.grad, st.fb.start, st.fb.index,
-                              st.fb.grad, st.vol_b, st.factor)
+        dfsph.compute_factors(st.n, st.vol, st.ff.start, st.ff.grad, st.fb.start,
+                              st.fb.source_weight, st.fb.grad, st.factor)
 
     def non_pressure(self):
         st = self.st

@@ -8,7 +8,7 @@ from ..jit import njit, pnjit, prange
 
 
 @pnjit
-def compute_density(n, mass, w0, ff_start, ff_w, fb_start, fb_index, fb_w, vol_b, density0, rho,
+def compute_density(n, mass, w0, ff_start, ff_w, fb_start, fb_vol, fb_w, density0, rho,
                     n_neighbors):
     """ρ_i = m W(0) + Σ_j m W_ij + Σ_b ρ0 V_b W_ib; also the neighbour count."""
     for i in prange(n):
@@ -17,13 +17,13 @@ def compute_density(n, mass, w0, ff_start, ff_w, fb_start, fb_index, fb_w, vol_b
             s += ff_w[k]
         sb = 0.0
         for k in range(fb_start[i], fb_start[i + 1]):
-            sb += vol_b[fb_index[k]] * fb_w[k]
+            sb += fb_vol[k] * fb_w[k]
         rho[i] = mass * s + density0 * sb
         n_neighbors[i] = (ff_start[i + 1] - ff_start[i]) + (fb_start[i + 1] - fb_start[i])
 
 
 @pnjit
-def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_index, fb_grad, vol_b, factor):
+def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_vol, fb_grad, factor):
     """α_i = 1 / (|Σ_{F∪B} V_j ∇W_ij|² + Σ_F |V_j ∇W_ij|²), zero if the sum ≤ 1e-5."""
     for i in prange(n):
         gx = 0.0
@@ -39,7 +39,7 @@ def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_index, fb_grad, vol_
             gz += az
             sq += ax * ax + ay * ay + az * az
         for k in range(fb_start[i], fb_start[i + 1]):
-            vb = vol_b[fb_index[k]]
+            vb = fb_vol[k]
             gx += vb * fb_grad[0, k]
             gy += vb * fb_grad[1, k]
             gz += vb * fb_grad[2, k]
@@ -49,7 +49,7 @@ def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_index, fb_grad, vol_
 
 @pnjit
 def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_grad,
-                        vol_b, v_b, div):
+                        fb_vol, v_b, div):
     """div_i = Σ_F V_j v_ij·∇W_ij + Σ_B V_b (v_i − v_b)·∇W_ib  (= Dρ̂/Dt, >0 compressing)."""
     for i in prange(n):
         s = 0.0
@@ -59,7 +59,7 @@ def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_ind
                         + (v[i, 2] - v[j, 2]) * ff_grad[2, k])
         for k in range(fb_start[i], fb_start[i + 1]):
             b = fb_index[k]
-            s += vol_b[b] * ((v[i, 0] - v_b[b, 0]) * fb_grad[0, k]
+            s += fb_vol[k] * ((v[i, 0] - v_b[b, 0]) * fb_grad[0, k]
                              + (v[i, 1] - v_b[b, 1]) * fb_grad[1, k]
                              + (v[i, 2] - v_b[b, 2]) * fb_grad[2, k])
         div[i] = s
@@ -86,8 +86,7 @@ def density_source(n, rho, density0, dt, div, tension, source):
 
 
 @pnjit
-def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_grad, vol_b,
-                      dv):
+def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, fb_start, fb_vol, fb_grad, dv):
     """dv_i = −Σ_F V_j (k_i + k_j) ∇W_ij − Σ_B V_b k_i ∇W_ib (boundaries mirror k_i)."""
     for i in prange(n):
         ki = k[i]
@@ -100,7 +99,7 @@ def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, fb_start, fb_index
             ay += c * ff_grad[1, m]
             az += c * ff_grad[2, m]
         for m in range(fb_start[i], fb_start[i + 1]):
-            c = vol_b[fb_index[m]] * ki
+            c = fb_vol[m] * ki
             ax += c * fb_grad[0, m]
             ay += c * fb_grad[1, m]
             az += c * fb_grad[2, m]
@@ -110,8 +109,8 @@ def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, fb_start, fb_index
 
 
 @pnjit
-def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_grad, vol_b,
-                  source, factor, k, error, relax, tension):
+def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, fb_start, fb_vol, fb_grad, source,
+                  factor, k, error, relax, tension):
     """(A k)_i = Σ_F V_j (dv_i − dv_j)·∇W_ij + Σ_B V_b dv_i·∇W_ib; residual r = −s − A k;
     error_i = max(−r, 0); k_i ← max(k_i − relax·α_i·r, 0). With tension: |r| and no clamp."""
     for i in prange(n):
@@ -121,7 +120,7 @@ def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, fb_start, fb_index, f
             s += vol * ((dv[i, 0] - dv[j, 0]) * ff_grad[0, m] + (dv[i, 1] - dv[j, 1]) * ff_grad[1, m]
                         + (dv[i, 2] - dv[j, 2]) * ff_grad[2, m])
         for m in range(fb_start[i], fb_start[i + 1]):
-            s += vol_b[fb_index[m]] * (dv[i, 0] * fb_grad[0, m] + dv[i, 1] * fb_grad[1, m]
+            s += fb_vol[m] * (dv[i, 0] * fb_grad[0, m] + dv[i, 1] * fb_grad[1, m]
                                        + dv[i, 2] * fb_grad[2, m])
         r = -source[i] - s
         kn = k[i] - relax * factor[i] * r
@@ -183,16 +182,16 @@ def jacobi_solve(st, source, k, tolerance, min_iter, max_iter, tension):
     if tension and st.periodic.all():
         remove_mean(source, n)
     while it < max_iter:
-        pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
-                          st.vol_b, st.dv)
-        jacobi_update(n, st.vol, st.dv, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
-                      st.vol_b, source, st.factor, k, st.error, 0.5, tension)
+        pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, fb.start, fb.source_weight,
+                          fb.grad, st.dv)
+        jacobi_update(n, st.vol, st.dv, ff.start, ff.index, ff.grad, fb.start, fb.source_weight,
+                      fb.grad, source, st.factor, k, st.error, 0.5, tension)
         it += 1
         avg, mx = serial_mean_max(st.error, n)
         if it >= min_iter and avg <= tolerance:
             break
-    pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
-                      st.vol_b, st.dv)
+    pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, fb.start, fb.source_weight,
+                      fb.grad, st.dv)
     return it, avg, mx
 
 
@@ -201,7 +200,7 @@ def divergence_solve(st, p):
     n = st.n
     ff, fb = st.ff, st.fb
     velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
-                        st.vol_b, st.v_b, st.div)
+                        fb.source_weight, st.v_b, st.div)
     divergence_source(n, st.div, st.n_neighbors, 20, p["allow_tension"], st.source)
     scale_into(n, st.kappa_div, 0.5 * st.dt, st.k)
     it, avg, mx = jacobi_solve(st, st.source, st.k, p["divergence_tolerance"] / st.dt,
@@ -218,7 +217,7 @@ def density_solve(st, p):
     ff, fb = st.ff, st.fb
     dt = st.dt
     velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
-                        st.vol_b, st.v_b, st.div)
+                        fb.source_weight, st.v_b, st.div)
     density_source(n, st.rho, st.density0, dt, st.div, p["allow_tension"], st.source)
     scale_into(n, st.kappa_density, 0.5 * dt * dt, st.k)
     it, avg, mx = jacobi_solve(st, st.source, st.k, p["density_tolerance"],
