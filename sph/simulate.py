@@ -38,6 +38,7 @@ class State:
         z3 = lambda: np.zeros((cap, 3))
         z1 = lambda: np.zeros(cap)
         self.x, self.v, self.a, self.dv, self.curl = z3(), z3(), z3(), z3(), z3()
+        self.grad_sum = z3()                # G_i = Σ_F V_j ∇W_ij + Σ_B V_b ∇W_ib
         self.x[:self.n] = built["x"]
         self.v[:self.n] = built["v"]
         self.rho, self.factor, self.div, self.source, self.error, self.k = (z1() for _ in range(6))
@@ -204,7 +205,7 @@ class Simulation:
     def compute_factors(self):
         st = self.st
         dfsph.compute_factors(st.n, st.vol, st.ff.start, st.ff.grad, st.fb.start,
-                              st.fb.source_weight, st.fb.grad, st.factor)
+                              st.fb.source_weight, st.fb.grad, st.factor, st.grad_sum)
 
     def non_pressure(self):
         st = self.st

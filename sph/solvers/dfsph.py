@@ -23,8 +23,9 @@ def compute_density(n, mass, w0, ff_start, ff_w, fb_start, fb_vol, fb_w, density
 
 
 @pnjit
-def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_vol, fb_grad, factor):
-    """α_i = 1 / (|Σ_{F∪B} V_j ∇W_ij|² + Σ_F |V_j ∇W_ij|²), zero if the sum ≤ 1e-5."""
+def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_vol, fb_grad, factor, grad_sum):
+    """α_i = 1 / (|G_i|² + Σ_F |V_j ∇W_ij|²), zero if the sum ≤ 1e-5, with
+    G_i = Σ_F V_j ∇W_ij + Σ_B V_b ∇W_ib, kept in grad_sum for the Jacobi passes."""
     for i in prange(n):
         gx = 0.0
         gy = 0.0
@@ -45,6 +46,9 @@ def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_vol, fb_grad, factor
             gz += vb * fb_grad[2, k]
         s = gx * gx + gy * gy + gz * gz + sq
         factor[i] = 1.0 / s if s > 1e-5 else 0.0
+        grad_sum[i, 0] = gx
+        grad_sum[i, 1] = gy
+        grad_sum[i, 2] = gz
 
 
 @pnjit
@@ -86,43 +90,38 @@ def density_source(n, rho, density0, dt, div, tension, source):
 
 
 @pnjit
-def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, fb_start, fb_vol, fb_grad, dv):
-    """dv_i = −Σ_F V_j (k_i + k_j) ∇W_ij − Σ_B V_b k_i ∇W_ib (boundaries mirror k_i)."""
+def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, grad_sum, dv):
+    """dv_i = −Σ_F V_j (k_i + k_j) ∇W_ij − Σ_B V_b k_i ∇W_ib (boundaries mirror k_i),
+    evaluated as −(k_i G_i + V Σ_F k_j ∇W_ij) with G_i = grad_sum_i (compute_factors)."""
     for i in prange(n):
-        ki = k[i]
         ax = 0.0
         ay = 0.0
         az = 0.0
         for m in range(ff_start[i], ff_start[i + 1]):
-            c = vol * (ki + k[ff_index[m]])
-            ax += c * ff_grad[0, m]
-            ay += c * ff_grad[1, m]
-            az += c * ff_grad[2, m]
-        for m in range(fb_start[i], fb_start[i + 1]):
-            c = fb_vol[m] * ki
-            ax += c * fb_grad[0, m]
-            ay += c * fb_grad[1, m]
-            az += c * fb_grad[2, m]
-        dv[i, 0] = -ax
-        dv[i, 1] = -ay
-        dv[i, 2] = -az
+            kj = k[ff_index[m]]
+            ax += kj * ff_grad[0, m]
+            ay += kj * ff_grad[1, m]
+            az += kj * ff_grad[2, m]
+        ki = k[i]
+        dv[i, 0] = -(ki * grad_sum[i, 0] + vol * ax)
+        dv[i, 1] = -(ki * grad_sum[i, 1] + vol * ay)
+        dv[i, 2] = -(ki * grad_sum[i, 2] + vol * az)
 
 
 @pnjit
-def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, fb_start, fb_vol, fb_grad, source,
-                  factor, k, error, relax, tension):
-    """(A k)_i = Σ_F V_j (dv_i − dv_j)·∇W_ij + Σ_B V_b dv_i·∇W_ib; residual r = −s − A k;
-    error_i = max(−r, 0); k_i ← max(k_i − relax·α_i·r, 0). With tension: |r| and no clamp."""
+def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, grad_sum, source, factor, k, error,
+                  relax, tension):
+    """(A k)_i = Σ_F V_j (dv_i − dv_j)·∇W_ij + Σ_B V_b dv_i·∇W_ib, evaluated as
+    dv_i·G_i − V Σ_F dv_j·∇W_ij; residual r = −s − A k; error_i = max(−r, 0);
+    k_i ← max(k_i − relax·α_i·r, 0). With tension: |r| and no clamp."""
     for i in prange(n):
         s = 0.0
         for m in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[m]
-            s += vol * ((dv[i, 0] - dv[j, 0]) * ff_grad[0, m] + (dv[i, 1] - dv[j, 1]) * ff_grad[1, m]
-                        + (dv[i, 2] - dv[j, 2]) * ff_grad[2, m])
-        for m in range(fb_start[i], fb_start[i + 1]):
-            s += fb_vol[m] * (dv[i, 0] * fb_grad[0, m] + dv[i, 1] * fb_grad[1, m]
-                                       + dv[i, 2] * fb_grad[2, m])
-        r = -source[i] - s
+            s += dv[j, 0] * ff_grad[0, m] + dv[j, 1] * ff_grad[1, m] + dv[j, 2] * ff_grad[2, m]
+        ak = dv[i, 0] * grad_sum[i, 0] + dv[i, 1] * grad_sum[i, 1] + dv[i, 2] * grad_sum[i, 2] \
+            - vol * s
+        r = -source[i] - ak
         kn = k[i] - relax * factor[i] * r
         if tension:
             error[i] = abs(r)
@@ -176,22 +175,20 @@ def jacobi_solve(st, source, k, tolerance, min_iter, max_iter, tension):
     """Iterate k until the average error ≤ tolerance; leaves dv for the final k in st.dv.
     Returns (iterations, average error, max error) of the last checked iterate."""
     n = st.n
-    ff, fb = st.ff, st.fb
+    ff = st.ff
     it = 0
     avg = mx = 0.0
     if tension and st.periodic.all():
         remove_mean(source, n)
     while it < max_iter:
-        pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, fb.start, fb.source_weight,
-                          fb.grad, st.dv)
-        jacobi_update(n, st.vol, st.dv, ff.start, ff.index, ff.grad, fb.start, fb.source_weight,
-                      fb.grad, source, st.factor, k, st.error, 0.5, tension)
+        pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, st.grad_sum, st.dv)
+        jacobi_update(n, st.vol, st.dv, ff.start, ff.index, ff.grad, st.grad_sum, source,
+                      st.factor, k, st.error, 0.5, tension)
         it += 1
         avg, mx = serial_mean_max(st.error, n)
         if it >= min_iter and avg <= tolerance:
             break
-    pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, fb.start, fb.source_weight,
-                      fb.grad, st.dv)
+    pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, st.grad_sum, st.dv)
     return it, avg, mx
 
 
