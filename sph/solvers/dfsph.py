@@ -64,8 +64,8 @@ def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_ind
         for k in range(fb_start[i], fb_start[i + 1]):
             b = fb_index[k]
             s += fb_vol[k] * ((v[i, 0] - v_b[b, 0]) * fb_grad[0, k]
-                             + (v[i, 1] - v_b[b, 1]) * fb_grad[1, k]
-                             + (v[i, 2] - v_b[b, 2]) * fb_grad[2, k])
+                              + (v[i, 1] - v_b[b, 1]) * fb_grad[1, k]
+                              + (v[i, 2] - v_b[b, 2]) * fb_grad[2, k])
         div[i] = s
 
 
@@ -115,12 +115,12 @@ def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, grad_sum, source, fac
     dv_i·G_i − V Σ_F dv_j·∇W_ij; residual r = −s − A k; error_i = max(−r, 0);
     k_i ← max(k_i − relax·α_i·r, 0). With tension: |r| and no clamp."""
     for i in prange(n):
-        s = 0.0
+        nb = 0.0
         for m in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[m]
-            s += dv[j, 0] * ff_grad[0, m] + dv[j, 1] * ff_grad[1, m] + dv[j, 2] * ff_grad[2, m]
+            nb += dv[j, 0] * ff_grad[0, m] + dv[j, 1] * ff_grad[1, m] + dv[j, 2] * ff_grad[2, m]
         ak = dv[i, 0] * grad_sum[i, 0] + dv[i, 1] * grad_sum[i, 1] + dv[i, 2] * grad_sum[i, 2] \
-            - vol * s
+            - vol * nb
         r = -source[i] - ak
         kn = k[i] - relax * factor[i] * r
         if tension:
