@@ -8,7 +8,7 @@ import math
 import numba
 import numpy as np
 
-from .jit import njit, pnjit, prange
+from .jit import inline_njit, njit, pnjit, prange
 from .kernels import cubic_w_and_grad_factor
 
 
@@ -56,6 +56,19 @@ def min_image(d, period, periodic):
     if periodic:
         d -= period * np.rint(d / period)
     return d
+
+
+@inline_njit
+def pair_offset(xa, i, xb, j, wrap, periodic, period):
+    """x_a[i] − x_b[j], minimum image on periodic axes (wrap: any axis periodic)."""
+    dx = xa[i, 0] - xb[j, 0]
+    dy = xa[i, 1] - xb[j, 1]
+    dz = xa[i, 2] - xb[j, 2]
+    if wrap:
+        dx = min_image(dx, period[0], periodic[0])
+        dy = min_image(dy, period[1], periodic[1])
+        dz = min_image(dz, period[2], periodic[2])
+    return dx, dy, dz
 
 
 @njit
@@ -177,9 +190,7 @@ def write_pairs(xq, nq, xs, periodic, period, support, slots, start, index, w, g
             s = start[i]
             for k in range(s, start[i + 1]):
                 j = np.uint32(slots[i, k - s])
-                dx = min_image(xq[i, 0] - xs[j, 0], period[0], periodic[0])
-                dy = min_image(xq[i, 1] - xs[j, 1], period[1], periodic[1])
-                dz = min_image(xq[i, 2] - xs[j, 2], period[2], periodic[2])
+                dx, dy, dz = pair_offset(xq, i, xs, j, True, periodic, period)
                 wk, f = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
                 index[k] = j
                 w[k] = wk

@@ -2,7 +2,7 @@
 import math
 
 from ..jit import njit, pnjit, prange
-from ..neighbors import min_image
+from ..neighbors import pair_offset
 
 
 @pnjit
@@ -33,13 +33,7 @@ def add_viscosity(n, x, v, vol, nu, support, ff_start, ff_index, ff_grad, period
         az = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[k]
-            dx = x[i, 0] - x[j, 0]
-            dy = x[i, 1] - x[j, 1]
-            dz = x[i, 2] - x[j, 2]
-            if wrap:
-                dx = min_image(dx, period[0], periodic[0])
-                dy = min_image(dy, period[1], periodic[1])
-                dz = min_image(dz, period[2], periodic[2])
+            dx, dy, dz = pair_offset(x, i, x, j, wrap, periodic, period)
             vx = (v[i, 0] - v[j, 0]) * dx + (v[i, 1] - v[j, 1]) * dy + (v[i, 2] - v[j, 2]) * dz
             s = vol[j] * vx / (dx * dx + dy * dy + dz * dz + eps)
             ax += s * ff_grad[0, k]

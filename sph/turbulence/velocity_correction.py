@@ -12,7 +12,7 @@ to v directly (it does not depend on Δt); the density solve then removes its di
 import numpy as np
 
 from ..jit import pnjit, prange
-from ..neighbors import min_image
+from ..neighbors import pair_offset
 from ..operators import difference_curl
 from ..schema import Key
 from .base import TurbulenceModel
@@ -48,13 +48,7 @@ def gather_velocity_correction(n, x, delta_omega, radius, support, free_vortex, 
         sz = 0.0
         for k in range(ff_start[j], ff_start[j + 1]):
             i = ff_index[k]
-            dx = x[j, 0] - x[i, 0]
-            dy = x[j, 1] - x[i, 1]
-            dz = x[j, 2] - x[i, 2]
-            if wrap:
-                dx = min_image(dx, period[0], periodic[0])
-                dy = min_image(dy, period[1], periodic[1])
-                dz = min_image(dz, period[2], periodic[2])
+            dx, dy, dz = pair_offset(x, j, x, i, wrap, periodic, period)
             q2 = dx * dx + dy * dy + dz * dz
             if q2 >= cut2:
                 continue
