@@ -61,6 +61,7 @@ CLI_CASES = [
     ("--threads 0", ["dam_break", "--threads", "0"]),
     ("--threads abc", ["dam_break", "--threads", "abc"]),
     ("--checkpoint-every -1", ["dam_break", "--checkpoint-every", "-1"]),
+    ("--progress-every nan", ["dam_break", "--progress-every", "nan"]),
     ("negative fixed_time_step", ["dam_break", "--set", "fixed_time_step=-0.001"]),
 ]
 

@@ -51,6 +51,9 @@ def _parser():
                    help="override a scene key by its dotted path (repeatable)")
     r.add_argument("--threads", type=int, default=None, help="Numba threads (default: all cores)")
     r.add_argument("--quiet", action="store_true", help="no progress bar or progress lines")
+    r.add_argument("--progress-every", type=float, default=None, metavar="SECONDS",
+                   help="wall-clock seconds between progress updates (default 0.5 on a "
+                        "terminal, 10 in a log or pipe; 0 = after every step)")
     r.add_argument("--resume", action="store_true",
                    help="continue from DIR/checkpoint.npz if it exists (the same resolved scene "
                         "is required); the energy curve equals an uninterrupted run's, byte for byte")
@@ -94,10 +97,13 @@ def run_command(args, argv):
     if not args.checkpoint_every >= 0:
         raise ConfigError(f"--checkpoint-every: invalid value {args.checkpoint_every}; "
                           "allowed: minutes ≥ 0")
+    if args.progress_every is not None and not args.progress_every >= 0:
+        raise ConfigError(f"--progress-every: invalid value {args.progress_every}; "
+                          "allowed: seconds ≥ 0")
     from .progress import Progress
     from .runner import run_to_dir
     from .simulate import Interrupted
-    progress = None if args.quiet else Progress(scene["end_time"])
+    progress = None if args.quiet else Progress(scene["end_time"], interval=args.progress_every)
     try:
         run_to_dir(scene, out, threads=args.threads, progress=progress,
                    command=["python", "-m", "sph"] + list(argv), resume=args.resume,

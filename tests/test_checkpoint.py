@@ -1,28 +1,80 @@
 """A run killed midway and resumed from its checkpoint writes the uninterrupted run's bytes."""
+import fcntl
 import io
 import json
 import os
+import re
+import select
 import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
 
+from conftest import HANG_TIMEOUT
 from sph.progress import Progress
 
 ENV = dict(os.environ, PYTHONUNBUFFERED="1")
+PAGE = 4096                     # bytes of the progress pipe (Linux's smallest: one page)
+LINE = re.compile(r"t=([0-9.eE+-]+)/\S+ s .* steps=(\d+) ")
 
 
 def sph(*args, **kw):
     return subprocess.run([sys.executable, "-m", "sph", *args], capture_output=True, text=True,
-                          env=ENV, timeout=600, **kw)
+                          env=ENV, timeout=HANG_TIMEOUT, **kw)
 
 
-def start(*args):
-    return subprocess.Popen([sys.executable, "-m", "sph", *args], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, env=ENV)
+class Stepping:
+    """A `python -m sph run` that writes a progress line after every step into a one-page pipe
+    that the test reads a byte at a time. The run can get at most one page of lines ahead of
+    what the test has read, then it blocks: when the test acts on a line, the run is provably
+    still going (if more than a page of steps remain), on a machine of any speed."""
+
+    def __init__(self, *args):
+        r, w = os.pipe()
+        fcntl.fcntl(w, fcntl.F_SETPIPE_SZ, PAGE)
+        self.page = fcntl.fcntl(w, fcntl.F_GETPIPE_SZ)
+        self.proc = subprocess.Popen([sys.executable, "-m", "sph", *args, "--progress-every", "0"],
+                                     stdout=subprocess.DEVNULL, stderr=w, env=ENV)
+        os.close(w)
+        self.fd, self.text = r, ""
+
+    def line(self):
+        """The next line the run writes ("" once it has exited and the pipe is drained)."""
+        out = b""
+        while not out.endswith(b"\n"):
+            ready, _, _ = select.select([self.fd], [], [], HANG_TIMEOUT)
+            assert ready, "the run wrote nothing for an hour"
+            byte = os.read(self.fd, 1)
+            if not byte:
+                break
+            out += byte
+        text = out.decode()
+        self.text += text
+        return text
+
+    def until(self, condition):
+        """Read lines until one is a progress line (t, step) with condition(t, step)."""
+        while True:
+            text = self.line()
+            assert text, "the run ended before it could be interrupted:\n" + self.text[-2000:]
+            m = LINE.search(text)
+            if m and condition(float(m.group(1)), int(m.group(2))):
+                return float(m.group(1)), int(m.group(2))
+
+    def steps_ahead(self):
+        """Most steps the run can have taken beyond the last line read (shortest line 40 B)."""
+        return self.page // 40 + 1
+
+    def finish(self, sig):
+        """Send sig, drain the pipe; returns (exit status, everything written after it)."""
+        self.proc.send_signal(sig)
+        rest = len(self.text)
+        while self.line():
+            pass
+        os.close(self.fd)
+        return self.proc.wait(timeout=HANG_TIMEOUT), self.text[rest:]
 
 
 def checkpoint_time(path):
@@ -30,66 +82,59 @@ def checkpoint_time(path):
         return json.loads(z["meta"].tobytes().decode())["time"]
 
 
-def kill_after_checkpoints(proc, ckpt, sig, min_time):
-    """Send sig once the checkpoint has passed min_time simulated seconds."""
-    deadline = time.monotonic() + 300
-    while time.monotonic() < deadline and proc.poll() is None:
-        try:
-            if ckpt.exists() and checkpoint_time(ckpt) >= min_time:
-                break
-        except (OSError, ValueError, KeyError):
-            pass                      # replaced while being read: try again
-        time.sleep(0.05)
-    assert proc.poll() is None, "the run ended before it could be interrupted"
-    proc.send_signal(sig)
-    return proc.wait(timeout=120)
-
-
 CASES = [  # scene, method, end time (s), kill after (s): emitter + removal, falling solids
-    ("hemisphere_tunnel", "mp", "0.8", 0.3),
-    ("falling_blocks", "vc", "0.5", 0.2),
+    ("hemisphere_tunnel", "mp", "1.0", 0.3),
+    ("falling_blocks", "vc", "1.0", 0.2),
 ]
 
 
 @pytest.mark.parametrize("scene,method,end,kill_at", CASES)
 def test_sigkill_then_resume_is_byte_identical(tmp_path, scene, method, end, kill_at):
     common = [scene, "--method", method, "--set", "scale=ci", "--set", f"end_time={end}",
-              "--quiet"]
+              "--quiet", "--threads", "1"]
     ref, cut = tmp_path / "ref", tmp_path / "cut"
-    r = sph("run", *common, "--out", str(ref), "--threads", "1")
+    r = sph("run", *common, "--out", str(ref))
     assert r.returncode == 0, r.stderr
-    proc = start("run", *common, "--out", str(cut), "--threads", "1", "--checkpoint-every", "0")
-    rc = kill_after_checkpoints(proc, cut / "checkpoint.npz", signal.SIGKILL, kill_at)
+    total = json.loads((ref / "run.json").read_text())["steps"]
+    # a checkpoint after every step; the one of step k is on disk before line k + 1 is written
+    run = Stepping("run", *common[:-3], "--out", str(cut), "--threads", "1",
+                   "--checkpoint-every", "0")
+    _, step = run.until(lambda t, k: t >= kill_at)
+    run.until(lambda t, k: k > step)
+    assert total - step > run.steps_ahead(), "too few steps left to interrupt provably"
+    assert checkpoint_time(cut / "checkpoint.npz") >= kill_at
+    rc, _ = run.finish(signal.SIGKILL)
     assert rc == -signal.SIGKILL
     assert not (cut / "run.json").exists() and not (cut / "energy.csv").exists()
     t_cut = checkpoint_time(cut / "checkpoint.npz")
-    assert 0 < t_cut < float(end)
+    assert kill_at <= t_cut < float(end)
     # resumed on another thread count: still the same bytes
-    r = sph("run", *common, "--out", str(cut), "--threads", "2", "--resume")
+    r = sph("run", *common[:-2], "--out", str(cut), "--threads", "2", "--resume")
     assert r.returncode == 0, r.stderr
     assert (cut / "energy.csv").read_bytes() == (ref / "energy.csv").read_bytes()
     assert (cut / "frames" / "frames.json").read_bytes() == (ref / "frames" / "frames.json").read_bytes()
     meta = json.loads((cut / "run.json").read_text())
     assert meta["status"] == "completed" and meta["resumed"] == 1
-    assert meta["steps"] == json.loads((ref / "run.json").read_text())["steps"]
+    assert meta["steps"] == total
     assert not (cut / "checkpoint.npz").exists()
 
 
 def test_sigterm_checkpoints_and_exits_130(tmp_path):
     common = ["dam_break", "--method", "vc", "--set", "scale=ci", "--set", "end_time=1.0",
-              "--quiet", "--threads", "1"]
+              "--threads", "1"]
     ref, cut = tmp_path / "ref", tmp_path / "cut"
-    assert sph("run", *common, "--out", str(ref)).returncode == 0
-    # timer checkpoints off (an hour): the one on disk is the one SIGTERM wrote
-    proc = start("run", *common, "--out", str(cut), "--checkpoint-every", "60")
-    time.sleep(3.0)                   # past the imports (the handler is set before set-up)
-    assert proc.poll() is None
-    proc.send_signal(signal.SIGTERM)
-    rc = proc.wait(timeout=120)
-    err = proc.stderr.read()
+    assert sph("run", *common, "--quiet", "--out", str(ref)).returncode == 0
+    total = json.loads((ref / "run.json").read_text())["steps"]
+    # timer checkpoints off (an hour): the one on disk is the one SIGTERM wrote. The first
+    # progress line proves it is stepping (the handler is set before set-up).
+    run = Stepping("run", *common, "--out", str(cut), "--checkpoint-every", "60")
+    _, step = run.until(lambda t, k: k >= 1)
+    assert total - step > run.steps_ahead(), "too few steps left to interrupt provably"
+    rc, err = run.finish(signal.SIGTERM)
     assert rc == 130, err
     assert "interrupted" in err and "--resume" in err
     assert 0 < checkpoint_time(cut / "checkpoint.npz") < 1.0
+    common.append("--quiet")
     r = sph("run", *common, "--out", str(cut), "--resume", "--set", "turbulence.relax_factor=0.3")
     assert r.returncode == 2 and "another scene config" in r.stderr      # not its checkpoint
     r = sph("run", *common, "--out", str(cut), "--resume")

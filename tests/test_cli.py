@@ -13,6 +13,8 @@ BAD = [
     (["run", "dam_break", "--set", "solver.density_tolerance=abc"], "solver.density_tolerance"),
     (["run", "dam_break", "--set", "fluid_blocks.0.max=[5,1,1]"], "outside its tank"),
     (["run", "dam_break", "--set", "fluid_blocks=[]"], "no fluid"),
+    (["run", "dam_break", "--progress-every", "-1"], "--progress-every"),
+    (["run", "dam_break", "--progress-every", "nan"], "--progress-every"),
 ]
 
 

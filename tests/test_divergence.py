@@ -24,7 +24,7 @@ CASES = {
 def test_diverged_run_is_recorded(cli, tmp_path, case):
     out = tmp_path / "out"
     r = cli(["run", "dam_break", "--set", "scale=ci", *CASES[case], "--out", str(out),
-             "--threads", "1", "--quiet"], timeout=120)
+             "--threads", "1", "--quiet"])
     assert r.returncode == 0, r.stderr
     meta = json.loads((out / "run.json").read_text())
     assert meta["status"] == "diverged"

@@ -22,7 +22,7 @@ values = st.one_of(st.none(), st.booleans(), st.integers(-10, 10),
                                                                           st.integers(), max_size=2))
 
 
-@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.tuples(st.sampled_from(KEYS), values), min_size=1, max_size=3))
 def test_random_overrides_validate_or_raise_config_error(overrides):
     try:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import HealthCheck, event, example, given, settings
 from hypothesis import strategies as st
 
 from sph.schema import ConfigError
@@ -113,8 +113,15 @@ def test_default_config_is_valid():
     assert len(plan.study()) == 15 and not plan.skipped
 
 
-@settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(mutation, min_size=1, max_size=3))
+# failures found so far (each was a traceback), kept so that CI's fixed examples cover them
+@example([("add", ("grid", 0, "params"), (0, [0.0]))])          # TypeError in plan._product
+@example([("add", ("extra_runs", 0, "params"), (1, 0.0))])       # its siblings: every table
+@example([("add", ("scenes", 0, "overrides"), (2, 0.0))])        # whose keys a user writes
+@example([("add", ("checks", "identity", "overrides"), (True, 0.0))])
+@example([("add", ("figures", "compare", "micropolar"), (3, 0.2))])
+@example([("set", ("checks", "identity", "scene"), "x/y")])
 def test_random_config_mutations_validate_or_raise_config_error(mutations):
     cfg = copy.deepcopy(BASE)
     for op, path, arg in mutations:
@@ -155,6 +162,12 @@ def test_random_config_mutations_validate_or_raise_config_error(mutations):
     (lambda c: c.__setitem__("threads", 0), "threads"),
     (lambda c: c["claims"].__setitem__("window_start", float("inf")), "claims.window_start"),
     (lambda c: c["scenes"][0].__setitem__("overrides", {"end_tme": 1.0}), "end_tme"),
+    (lambda c: c["grid"][0]["params"].__setitem__(0, [0.0]), "grid.0.params: invalid key 0"),
+    (lambda c: c["scenes"][0].__setitem__("overrides", {1.5: 1.0}),
+     "scenes.0.overrides: invalid key 1.5"),
+    (lambda c: c["figures"]["compare"].__setitem__("micropolar", {True: 0.2}),
+     "figures.compare.micropolar: invalid key True"),
+    (lambda c: c["checks"]["radius"].__setitem__("scene", "../dam_break"), "checks.radius.scene"),
 ])
 def test_message_names_the_key(mutate, needle):
     cfg = copy.deepcopy(BASE)

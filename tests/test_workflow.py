@@ -15,12 +15,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import HANG_TIMEOUT
+
 ROOT = Path(__file__).resolve().parents[1]
 CI_CONFIG = ROOT / "tests" / "config" / "ci.yaml"
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile")]
 
 
-def snakemake(workdir, *args, timeout=900):
+def snakemake(workdir, *args, timeout=HANG_TIMEOUT):
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     return subprocess.run(SNAKEMAKE + ["--directory", str(workdir), *args], capture_output=True,
@@ -108,18 +110,21 @@ def test_stopped_simulation_job_resumes_from_its_checkpoint(tmp_path):
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
                             start_new_session=True)
     ckpt = tmp_path / "results" / run / ".partial" / "checkpoint.npz"
-    deadline = time.monotonic() + 300
+    # Stopped as soon as its first checkpoint (after step 1) is on disk: 1 s of ci dam break
+    # is ~260 steps, each written to a checkpoint, so the job is still running for seconds
+    # after it (~4 s here) while the poll below looks every 10 ms.
+    deadline = time.monotonic() + HANG_TIMEOUT
     while proc.poll() is None and time.monotonic() < deadline:
         try:
             with np.load(ckpt) as z:
-                if json.loads(z["meta"].tobytes().decode())["time"] >= 0.3:
+                if json.loads(z["meta"].tobytes().decode())["time"] > 0:
                     break
         except (OSError, ValueError, KeyError):
             pass
-        time.sleep(0.05)
+        time.sleep(0.01)
     assert proc.poll() is None, "the job ended before it could be stopped"
     os.killpg(proc.pid, signal.SIGINT)
-    proc.wait(timeout=120)
+    proc.wait(timeout=HANG_TIMEOUT)
     assert ckpt.exists() and not (tmp_path / target).exists()
     again = snakemake(tmp_path, target, "--cores", "1", *cfgs)
     assert again.returncode == 0, again.stderr[-3000:]
@@ -130,7 +135,7 @@ def test_stopped_simulation_job_resumes_from_its_checkpoint(tmp_path):
     ref = tmp_path / "ref"
     r = subprocess.run([sys.executable, "-m", "sph", "run", "dam_break", "--set", "scale=ci",
                         "--set", "end_time=1.0", "--out", str(ref), "--quiet", "--threads", "1"],
-                       capture_output=True, text=True, env=env, timeout=300)
+                       capture_output=True, text=True, env=env, timeout=HANG_TIMEOUT)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / target).read_bytes() == (ref / "energy.csv").read_bytes()
 
@@ -142,7 +147,7 @@ def test_stopped_simulation_job_resumes_from_its_checkpoint(tmp_path):
 ])
 def test_bad_config_stops_before_any_job(tmp_path, args, key):
     res = snakemake(tmp_path, "--cores", "1", "-n", "--configfile", str(CI_CONFIG), *args,
-                    timeout=300)
+                    timeout=HANG_TIMEOUT)
     assert res.returncode != 0
     assert key in res.stdout + res.stderr
     assert not (tmp_path / "results").exists()
@@ -152,7 +157,7 @@ def test_bad_scene_key_names_the_config_entry(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("scenes:\n  - name: dam_break\n    overrides: {end_tme: 0.1}\n")
     res = snakemake(tmp_path, "--cores", "1", "-n", "--configfile", str(CI_CONFIG),
-                    "--configfile", str(bad), timeout=300)
+                    "--configfile", str(bad), timeout=HANG_TIMEOUT)
     out = res.stdout + res.stderr
     assert res.returncode != 0
     assert "end_tme" in out and "scenes.0" in out
@@ -261,7 +266,7 @@ def test_surface_roughness_matches_naive():
 @pytest.mark.parametrize("configfile", [None, "config/paper.yaml"])
 def test_default_and_paper_studies_plan(tmp_path, configfile):
     args = ["--cores", "2", "-n"] + (["--configfile", str(ROOT / configfile)] if configfile else [])
-    res = snakemake(tmp_path, *args, timeout=300)
+    res = snakemake(tmp_path, *args)
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-3000:]
     # 2 scenes × (none + 3 VC + 3 MP) + the literal profile + 3 identity + 3 radius runs

@@ -95,10 +95,11 @@ def run_label(method, params):
 
 
 def _product(params):
+    """Every combination of the grid's values: {key: [v, ...]} -> [{key: v}, ...]."""
     combos = [{}]
     for key, values in params.items():
         values = values if isinstance(values, list) else [values]
-        combos = [dict(c, **{key: v}) for c in combos for v in values]
+        combos = [{**c, key: v} for c in combos for v in values]
     return combos
 
 
@@ -148,6 +149,11 @@ def validate_config(config, schema=CONFIG_SCHEMA, check=True):
     if err is not None:
         where = ".".join(str(p) for p in err.absolute_path) or "config"
         msg = " ".join(err.message.split())
+        if "propertyNames" in err.absolute_schema_path:       # a key, not a value, is wrong
+            pattern = err.schema.get("pattern", "") if err.validator == "type" else err.validator_value
+            msg = (f"invalid key {err.instance!r}; allowed: a name (text) matching {pattern}"
+                   + (" (YAML reads 0:, 1.5: or true: as a number or boolean)"
+                      if not isinstance(err.instance, str) else ""))
         if len(msg) > 300:
             msg = msg[:297] + "..."
         raise ConfigError(f"{where}: {msg}")

@@ -22,7 +22,7 @@ figures:
 renders:
   figure4_times: [0.1, 0.2]
   window_size: [200, 140]
-  timeout: 120
+  timeout: 1800                # s; a hang guard only (renders take seconds)
 checks:
   identity:
     scene: dam_break

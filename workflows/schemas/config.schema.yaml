@@ -12,13 +12,24 @@ $defs:
     description: "dotted scene keys -> values (as `--set key=value`), e.g. {end_time: 2.0}"
     type: object
     default: {}
-    propertyNames: {pattern: "^[A-Za-z_][A-Za-z0-9_]*(\\.[A-Za-z0-9_]+)*$"}
+    propertyNames: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_]*(\\.[A-Za-z0-9_]+)*$"}
+  params:
+    description: "turbulence keys of one method -> one value each"
+    type: object
+    default: {}
+    propertyNames: {$ref: "#/$defs/param_name"}
+    additionalProperties: {$ref: "#/$defs/param_value"}
+  param_name:
+    description: "a turbulence key (`python -m sph --help`); a key must be a string: YAML reads `0:` as a number"
+    type: string
+    pattern: "^[a-z_][a-z0-9_]*$"
+  scene_name: {type: string, pattern: "^[A-Za-z0-9_-]+$", description: scene in config/scenes/}
   scene_entry:
     type: object
     additionalProperties: false
     required: [name]
     properties:
-      name: {type: string, pattern: "^[A-Za-z0-9_-]+$", description: scene in config/scenes/}
+      name: {$ref: "#/$defs/scene_name"}
       overrides: {$ref: "#/$defs/overrides"}
   method:
     type: string
@@ -68,7 +79,7 @@ properties:
         params:
           type: object
           minProperties: 1
-          propertyNames: {pattern: "^[a-z_][a-z0-9_]*$"}
+          propertyNames: {$ref: "#/$defs/param_name"}
           additionalProperties:
             type: array
             minItems: 1
@@ -82,28 +93,24 @@ properties:
       additionalProperties: false
       required: [scene, method]
       properties:
-        scene: {type: string}
+        scene: {$ref: "#/$defs/scene_name"}
         method: {$ref: "#/$defs/method"}
-        params:
-          type: object
-          default: {}
-          propertyNames: {pattern: "^[a-z_][a-z0-9_]*$"}
-          additionalProperties: {$ref: "#/$defs/param_value"}
+        params: {$ref: "#/$defs/params", default: {}}
   figures:
     type: object
     additionalProperties: false
     default: {}
     properties:
-      tunnel_scene: {type: string, default: hemisphere_tunnel, description: "scene of Figure 1 and claims 2-3"}
-      blocks_scene: {type: string, default: falling_blocks, description: "scene of Figures 4-5 and claims 4-5"}
+      tunnel_scene: {$ref: "#/$defs/scene_name", default: hemisphere_tunnel, description: "scene of Figure 1 and claims 2-3"}
+      blocks_scene: {$ref: "#/$defs/scene_name", default: falling_blocks, description: "scene of Figures 4-5 and claims 4-5"}
       compare:
         type: object
         description: "the MP and VC runs Figures 4-5 and claim 3 compare with none (params that select them)"
         additionalProperties: false
         default: {velocity_correction: {relax_factor: 0.4, profile: free_vortex}, micropolar: {transfer_coefficient: 0.2}}
         properties:
-          velocity_correction: {type: object, additionalProperties: {$ref: "#/$defs/param_value"}}
-          micropolar: {type: object, additionalProperties: {$ref: "#/$defs/param_value"}}
+          velocity_correction: {$ref: "#/$defs/params"}
+          micropolar: {$ref: "#/$defs/params"}
       profiles_relax_factor:
         type: number
         minimum: 0
@@ -148,7 +155,7 @@ properties:
         description: "claim 1: α = 0 and ν_t = 0 runs compared with none, on a small scene"
         properties:
           enabled: {type: boolean, default: true}
-          scene: {type: string, default: dam_break}
+          scene: {$ref: "#/$defs/scene_name", default: dam_break}
           scale: {type: string, default: ci}
           overrides: {$ref: "#/$defs/overrides"}
       radius:
@@ -158,7 +165,7 @@ properties:
         description: "claim 7: SSPH's loss of rigid-rotation energy against the particle radius"
         properties:
           enabled: {type: boolean, default: true}
-          scene: {type: string, default: rotating_cylinder}
+          scene: {$ref: "#/$defs/scene_name", default: rotating_cylinder}
           scale: {type: string, default: default}
           radii:
             type: array
@@ -203,8 +210,5 @@ properties:
           required: [method]
           properties:
             method: {$ref: "#/$defs/method"}
-            params:
-              type: object
-              default: {}
-              additionalProperties: {$ref: "#/$defs/param_value"}
+            params: {$ref: "#/$defs/params", default: {}}
 required: [scenes]
