@@ -88,6 +88,8 @@ references:               # `snakemake --cores 2 update_references` rewrites rep
     - {name: hydrostatic, overrides: {end_time: 0.097, output_interval: 0.01}}  # 25 steps of 4 ms, 5488 particles
     - {name: taylor_green, overrides: {end_time: 0.04}}    # ~8 steps, 8192 particles (periodic)
     - {name: rotating_cylinder, overrides: {end_time: 0.1}}
+    - {name: falling_blocks, overrides: {end_time: 0.7}}   # moving solids: impact at 0.55 s
+    - {name: hemisphere_tunnel, overrides: {end_time: 0.3}}  # emitter and outflow
   methods:
     - {method: none}
     - {method: velocity_correction, params: {relax_factor: 0.4}}

@@ -62,3 +62,154 @@ def test_jacobi_update_is_the_pairwise_residual(splashing):
     assert np.abs(err - np.maximum(-r, 0.0)).max() <= 1e-12 * scale
     assert np.abs(k - np.maximum(k0 - 0.5 * st.factor[:n] * r, 0.0)).max() \
         <= 1e-12 * 0.5 * st.factor[:n].max() * scale
+
+
+# --- naive pairwise references (NumPy, all pairs by brute force, the cubic spline written out)
+def naive_w_grad(d, h):
+    """W and ∇W of the 3D cubic spline (METHODS §1) at offsets d (m, 3), support h."""
+    r = np.linalg.norm(d, axis=1)
+    q = r / h
+    k, l = 8.0 / (np.pi * h ** 3), 48.0 / (np.pi * h ** 3)
+    w = np.where(q <= 0.5, k * (6 * q ** 3 - 6 * q ** 2 + 1), 2 * k * (1 - q) ** 3)
+    f = np.where(q <= 0.5, l * q * (3 * q - 2), -l * (1 - q) ** 2) / np.maximum(r * h, 1e-300)
+    inside = q < 1.0
+    return np.where(inside, w, 0.0), np.where((inside & (r > 1e-9))[:, None], f[:, None] * d, 0.0)
+
+
+def naive_density_and_factor(st):
+    """ρ_i = m W(0) + Σ_F m W_ij + Σ_B ρ0 V_b W_ib and α_i = 1/(|Σ_F V∇W + Σ_B V_b∇W|² +
+    Σ_F |V∇W|²), by brute force over every fluid and boundary particle."""
+    n, h = st.n, st.support
+    x, xb = st.x[:n], st.xb
+    w0 = naive_w_grad(np.zeros((1, 3)), h)[0][0]
+    rho, alpha = np.empty(n), np.empty(n)
+    near = np.all((xb > x.min(axis=0) - h) & (xb < x.max(axis=0) + h), axis=1)
+    xb, vb = xb[near], st.vol_b[near]
+    for i in range(n):
+        wf, gf = naive_w_grad(x[i] - x, h)
+        wf[i], gf[i] = 0.0, 0.0                      # the particle itself is not a neighbour
+        wb, gb = naive_w_grad(x[i] - xb, h)
+        rho[i] = st.mass * (w0 + wf.sum()) + st.density0 * (vb * wb).sum()
+        g = st.vol * gf.sum(axis=0) + (vb[:, None] * gb).sum(axis=0)
+        s = g @ g + (st.vol ** 2) * (gf * gf).sum()
+        alpha[i] = 1.0 / s if s > 1e-5 else 0.0
+    return rho, alpha
+
+
+def test_density_and_factor_are_the_pairwise_sums(splashing):
+    """Fluid and boundary terms both, against brute force: a dropped boundary term, a factor
+    from fluid-only sums or a wrong mass fails by far more than the 1e-12 allowed."""
+    st = splashing.st
+    n = st.n
+    rho, alpha = naive_density_and_factor(st)
+    walls = st.fb.start[1:n + 1] > st.fb.start[:n]
+    assert walls.sum() > 0.05 * n                    # boundary terms take part in the check
+    assert np.abs(st.rho[:n] - rho).max() <= 1e-12 * st.density0
+    assert np.abs(st.factor[:n] - alpha).max() <= 1e-12 * alpha.max()
+
+
+def _solver_state(sim, velocity=None):
+    """A copy of the velocities and warm starts the solves overwrite, to restore after."""
+    st = sim.st
+    return st.v.copy(), st.kappa_div.copy(), st.kappa_density.copy(), st.dt
+
+
+def _restore(sim, saved):
+    st = sim.st
+    st.v[:], st.kappa_div[:], st.kappa_density[:], st.dt = saved
+
+
+def _divergence(st):
+    """Dρ̂/Dt per particle for the current v (fluid and boundary terms)."""
+    n = st.n
+    div = np.zeros(n)
+    dfsph.velocity_divergence(n, st.vol, st.v, st.ff.start, st.ff.index, st.ff.grad, st.fb.start,
+                              st.fb.index, st.fb.grad, st.fb.source_weight, st.v_b, div)
+    return div
+
+
+def test_divergence_solve_removes_the_velocity_divergence(splashing):
+    """After the divergence-free solve the mean compression rate of particles with full
+    neighbourhoods (the solve's own measure) is below its tolerance and far below its value
+    before: the splashing state with a uniform compression v −= β(x − x̄) added (Dρ̂/Dt ≈ 3β)."""
+    sim = splashing
+    st, sp = sim.st, sim.scene["solver"]
+    saved = _solver_state(sim)
+    try:
+        x = st.x[:st.n]
+        st.v[:st.n] -= 2.0 * (x - x.mean(axis=0))          # β = 2 /s
+        full = st.n_neighbors[:st.n] >= 20
+        before = np.where(full, np.maximum(_divergence(st), 0.0), 0.0).mean()
+        it, _, _ = dfsph.divergence_solve(st, sp)
+        after = np.where(full, np.maximum(_divergence(st), 0.0), 0.0).mean()
+    finally:
+        _restore(sim, saved)
+    tol = sp["divergence_tolerance"] / st.dt
+    assert before > 20 * tol                         # there was something to remove
+    assert after <= tol and after <= before / 20, (before, after, tol, it)
+
+
+def test_density_solve_removes_the_predicted_compression(splashing):
+    """After the constant-density solve the predicted density ρ/ρ0 + Δt Dρ̂/Dt of the corrected
+    v* exceeds 1 by less than the tolerance on average, and far less than before (the
+    splashing state with a uniform compression v −= β(x − x̄) added)."""
+    sim = splashing
+    st, sp = sim.st, sim.scene["solver"]
+    saved = _solver_state(sim)
+    try:
+        from sph.solvers.forces import advance_velocity
+        x = st.x[:st.n]
+        st.v[:st.n] -= 2.0 * (x - x.mean(axis=0))          # a uniform compression, β = 2 /s
+        sim.non_pressure()
+        advance_velocity(st.n, st.v, st.a, st.dt)
+        pred = lambda: np.maximum(st.rho[:st.n] / st.density0 + st.dt * _divergence(st) - 1.0, 0.0)
+        before = pred().mean()
+        it, _, _ = dfsph.density_solve(st, sp)
+        after = pred().mean()
+    finally:
+        _restore(sim, saved)
+    tol = sp["density_tolerance"]
+    assert before > 20 * tol                         # there was something to remove
+    assert after <= tol and after <= before / 20, (before, after, tol, it)
+
+
+def test_uniform_motion_of_fluid_and_solid_has_no_divergence():
+    """Fluid and every solid moving together at one velocity: nothing is compressed, so both
+    solves leave the velocity as it is (a solid's velocity dropped from a divergence sum
+    would push the fluid off the moving walls)."""
+    sim = Simulation(load_scene("falling_blocks", [("scale", "ci")]))
+    st, sp = sim.st, sim.scene["solver"]
+    u = np.array([0.7, -1.3, 0.4])
+    st.v[:st.n] = u
+    st.v_b[:] = u
+    near_b = st.fb.start[1:st.n + 1] > st.fb.start[:st.n]
+    assert near_b.sum() > 0.05 * st.n
+    assert np.abs(_divergence(st)).max() <= 1e-12 * np.abs(u).max() / st.spacing
+    sim.compute_factors()
+    dfsph.divergence_solve(st, sp)
+    assert np.abs(st.v[:st.n] - u).max() <= 1e-12
+    st.kappa_density[:] = 0.0
+    rest = st.rho[:st.n].copy()
+    st.rho[:st.n] = np.minimum(rest, st.density0)   # at rest density or below: no source
+    dfsph.density_solve(st, sp)
+    assert np.abs(st.v[:st.n] - u).max() <= 1e-12
+
+
+def test_particles_beside_walls_start_near_rest_density():
+    """At t = 0 every fluid particle within the support of a wall (and not of the free
+    surface) starts within a stated band of ρ0: Akinci volumes against a lattice 1.1 spacings
+    from the wall particles. Measured on the hydrostatic column: 0.9991–1.0031 beside the
+    walls, 0.99997 in the bulk (the lattice sum of W); band [0.995, 1.01] and 1e-4."""
+    sim = Simulation(load_scene("hydrostatic"))
+    st = sim.st
+    n = st.n
+    rho = st.rho[:n] / st.density0
+    x = st.x[:n]
+    walls = st.fb.start[1:n + 1] > st.fb.start[:n]
+    below_surface = x[:, 1] < x[:, 1].max() - st.support
+    beside = walls & below_surface
+    bulk = ~walls & below_surface
+    assert beside.sum() > 0.2 * n and bulk.sum() > 0.2 * n
+    assert 0.995 <= rho[beside].min() and rho[beside].max() <= 1.01, \
+        (rho[beside].min(), rho[beside].max())
+    assert np.abs(rho[bulk] - 1.0).max() <= 1e-4

@@ -339,3 +339,48 @@ def test_rotating_cylinder_energy_never_exceeds_its_start(method, overrides):
         assert np.all(np.isfinite(sim.model.omega[:sim.st.n]))
     e0 = rows[0]["kinetic_energy"]
     assert max(r["kinetic_energy"] for r in rows) <= 1.01 * e0
+
+
+# --- each method's coupling: its sign and what it conserves ---------------------------------
+@pytest.mark.parametrize("profile", ["free_vortex", "literal"])
+def test_vc_gives_the_spin_back_in_its_own_sense(profile):
+    """A block at rest whose particles carry ω = Ω: VC takes δω = α(Ω − 0) from ω (eq. 7-8) and
+    hands it to the velocity field (eqs. 9–10); the angular momentum it creates about the
+    block's centre points along Ω, and ω shrinks to (1 − α)Ω."""
+    sim = block(velocity="none")
+    st = sim.st
+    n = st.n
+    st.v[:n] = 0.0
+    alpha = 0.4
+    vc = VelocityCorrection({"relax_factor": alpha, "profile": profile}, st.capacity)
+    vc.omega[:n] = OMEGA
+    vc.apply(st)
+    np.testing.assert_allclose(vc.omega[:n], np.broadcast_to((1 - alpha) * OMEGA, (n, 3)), rtol=1e-12)
+    r = st.x[:n] - st.x[:n].mean(axis=0)
+    L = st.mass * np.cross(r, st.v[:n]).sum(axis=0)
+    assert L @ OMEGA > 0
+    assert L @ OMEGA / (np.linalg.norm(L) * np.linalg.norm(OMEGA)) > 0.99
+
+
+def test_mp_angular_viscosity_conserves_and_dissipates_spin():
+    """MP's ζ term alone (ν_t = 0): Σ V_i ω̇_i = 0 (an exchange between neighbours, symmetric in
+    i and j), and Σ V_i |ω_i|² strictly falls after the Euler update (it smooths ω)."""
+    sim = block(velocity="taylor_green")
+    st = sim.st
+    n = st.n
+    st.dt = 1e-3
+    rng = np.random.default_rng(11)
+    omega0 = rng.normal(size=(n, 3))
+    mp = Micropolar({"transfer_coefficient": 0.0, "angular_viscosity": 0.1,
+                     "inverse_inertia": 0.5}, st.capacity)
+    mp.omega[:n] = omega0
+    st.a[:] = 0.0
+    mp.apply(st)
+    vol = st.mass / st.rho[:n]
+    rate = (vol[:, None] * mp.omega_dot[:n]).sum(axis=0)
+    scale = (vol[:, None] * np.abs(mp.omega_dot[:n])).sum(axis=0)
+    assert np.all(np.abs(rate) <= 1e-12 * scale)
+    spin0 = (vol * (omega0 ** 2).sum(axis=1)).sum()
+    spin1 = (vol * (mp.omega[:n] ** 2).sum(axis=1)).sum()
+    assert spin1 < spin0 * (1 - 1e-3), (spin0, spin1)
+    assert np.all(st.a[:n] == 0.0)                      # ν_t = 0: no back-coupling

@@ -27,7 +27,8 @@ def test_hydrostatic_column_settles_to_hydrostatic_pressure():
     assert last["max_speed"] < 0.01 * math.sqrt(g * H)
     bulk = core & (y > 0.15 * H) & (y < 0.7 * H)
     slope, p_floor = np.polyfit(y[bulk], p[bulk], 1)
-    # measured (r = 0.02 m, 3 s): p_floor 3.8 % and the gradient 5.1 % below ρ0·g(·H)
+    # measured (r = 0.02 m, 3 s): p_floor 3.8 % and the gradient 5.1 % below ρ0·g(·H); the
+    # bounds leave 1.2 and 1.9 points of margin (a pressure 10 % off fails both)
     assert abs(p_floor - st.density0 * g * H) < 0.05 * st.density0 * g * H
     assert abs(-slope - st.density0 * g) < 0.07 * st.density0 * g
 
@@ -48,6 +49,10 @@ def test_dam_break_energy_containment_and_front():
         worst = max(worst, (e["kinetic_energy"] + e["potential_energy"] - e0) / e0)
         fronts.append(st.x[:st.n, 0].max())
     assert worst <= 0.005
+    # ... and from below: the flow keeps most of the potential energy it has released
+    # (measured at 0.8 s: E_kin 2039 J of 3026 J released, 0.67)
+    released = e0 - e["potential_energy"]
+    assert e["kinetic_energy"] >= 0.55 * released, (e["kinetic_energy"], released)
     x = st.x[:st.n]
     assert np.all(x >= [-2.0, 0.0, -0.75]) and np.all(x <= [2.0, 3.0, 0.75])
     # the front advances monotonically until it reaches the far wall (x = 2 m)
@@ -69,6 +74,23 @@ def test_taylor_green_never_gains_energy_over_the_exact_decay():
     assert summary["status"] == "completed"
     assert (d.kinetic_energy / exact).max() < 1.01
     assert np.all(np.diff(d.kinetic_energy) <= 1e-9 * d.kinetic_energy[0])
+
+
+def _decay_rate(nu):
+    """−d ln E/dt of the ci Taylor–Green vortex over its first 0.2 s (least squares)."""
+    scene = load_scene("taylor_green", [("scale", "ci"), ("end_time", 0.2), ("viscosity", nu)])
+    d = pd.DataFrame(run(scene)[0])
+    return -np.polyfit(d.time, np.log(d.kinetic_energy), 1)[0]
+
+
+def test_taylor_green_viscous_decay_is_pinned():
+    """The viscous part of the decay, λ(2ν) − λ(ν), against the exact 16π²ν/L²: the numerical
+    dissipation (the same at ν and 2ν) cancels. Measured at 32 particles per period, ν = 0.01:
+    λ = 3.084 and 4.392 /s, ratio 0.829 (the SPH Laplacian's deficit at this resolution); a
+    viscosity coefficient 20 % low gives 0.677, 20 % high 0.977. Band: [0.76, 0.90]."""
+    nu = 0.01
+    ratio = (_decay_rate(2 * nu) - _decay_rate(nu)) / (16 * math.pi ** 2 * nu)
+    assert 0.76 <= ratio <= 0.90, ratio
 
 
 def test_energy_csv_is_bitwise_identical_for_one_and_two_threads(cli, tmp_path):

@@ -29,6 +29,13 @@ def snakemake(workdir, *args, timeout=HANG_TIMEOUT):
                           text=True, env=env, timeout=timeout)
 
 
+# measured 2026-12-15: 1 byte-identical; 2 VC enstrophy 1.97 -> 1.29 (falls), MP 1.97 -> 1.97;
+# 3 ratio 0.655 (outside [0.667, 1.5]); 4 MP x1.00, VC x0.988, peak window not reached;
+# 5 run too short; 7 loss 2.72 % (r = 0.03 m) < 2.76 % (r = 0.04 m)
+CI_VERDICTS = {1: "holds", 2: "does not hold", 3: "does not hold", 4: "does not hold",
+               5: "not measurable", 7: "holds"}
+
+
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
     """Run the tiny study once in a temp dir; yields (workdir, first run, second run)."""
@@ -73,6 +80,12 @@ def test_tables_and_statuses(study):
     claims = json.loads((work / "results" / "tables" / "claims.json").read_text())
     assert [c["id"] for c in claims] == list(range(1, 8))
     assert all(c["verdict"] in ("holds", "does not hold", "not measurable") for c in claims)
+    # The tiny study's verdicts, pinned: they rest on energy curves that are bitwise
+    # reproducible, so only a change of the physics or of a claim's logic moves them (then
+    # update this table on purpose). Claim 6 rests on wall-clock timings: not pinned.
+    verdicts = {c["id"]: c["verdict"] for c in claims}
+    assert {k: v for k, v in verdicts.items() if k != 6} == CI_VERDICTS, \
+        {c["id"]: c["evidence"] for c in claims}
     # the render rules degraded to placeholders (dam_break writes no frames) or rendered
     for fig in ("figure1", "figure4"):
         status = json.loads((work / "results" / "figures" / f"{fig}.json").read_text())

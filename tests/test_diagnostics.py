@@ -1,0 +1,53 @@
+"""The energy columns of energy.csv against hand-computed values (METHODS §4)."""
+import numpy as np
+
+from sph import diagnostics
+from sph.scenes import load_scene
+from sph.simulate import Simulation
+
+
+def test_particle_energies_on_synthetic_arrays():
+    """½m|v|², −m g·x, ½m|∇×v|², ½m r²|ω|² per particle, each against its formula."""
+    rng = np.random.default_rng(2)
+    n, mass, radius = 37, 0.125, 0.05
+    x, v, curl, omega = (rng.normal(size=(n, 3)) for _ in range(4))
+    g = np.array([0.3, -9.81, 0.1])
+    out = [np.zeros(n) for _ in range(4)]
+    diagnostics.particle_energies(n, mass, x, v, curl, omega, True, radius, g, *out)
+    ke, pe, ens, rot = out
+    np.testing.assert_allclose(ke, 0.5 * mass * (v ** 2).sum(axis=1), rtol=1e-14)
+    np.testing.assert_allclose(pe, -mass * x @ g, rtol=1e-14)
+    np.testing.assert_allclose(ens, 0.5 * mass * (curl ** 2).sum(axis=1), rtol=1e-14)
+    np.testing.assert_allclose(rot, 0.5 * mass * radius ** 2 * (omega ** 2).sum(axis=1),
+                               rtol=1e-14)
+    diagnostics.particle_energies(n, mass, x, v, curl, omega, False, radius, g, *out)
+    assert np.all(out[3] == 0.0)                    # a method without ω stores no spin
+
+
+def test_energy_row_of_a_rigid_rotation():
+    """energies() of the rotating cylinder at t = 0: E_kin = Σ ½m|Ω × (x − c)|² exactly, E_pot
+    = Σ −m g·x, max speed = max |Ω × (x − c)|, the enstrophy Σ ½m|∇×v|² of the difference curl
+    it stores, and that curl ≈ 2Ω away from the walls."""
+    sim = Simulation(load_scene("rotating_cylinder"))
+    st = sim.st
+    n = st.n
+    sc = sim.scene["initial_velocity"]
+    omega, c = np.array(sc["angular_velocity"]), np.array(sc["center"])
+    assert np.linalg.norm(omega) > 0
+    v = np.cross(omega, st.x[:n] - c)
+    np.testing.assert_allclose(st.v[:n], v, rtol=1e-12, atol=1e-12)
+    e = diagnostics.energies(st, None)
+    assert abs(e["kinetic_energy"] - 0.5 * st.mass * (v ** 2).sum()) \
+        <= 1e-12 * e["kinetic_energy"]
+    assert abs(e["potential_energy"] - (-st.mass * st.x[:n] @ st.gravity).sum()) \
+        <= 1e-12 * abs(e["potential_energy"]) + 1e-9
+    assert abs(e["max_speed"] - np.linalg.norm(v, axis=1).max()) <= 1e-12 * e["max_speed"]
+    curl = st.curl[:n]
+    assert abs(e["enstrophy"] - 0.5 * st.mass * (curl ** 2).sum()) <= 1e-12 * e["enstrophy"]
+    # away from the walls (whose side of the sum is missing) the curl is 2Ω: its mean
+    # magnitude measured 1.3 % above (a cylinder fill is not a full lattice everywhere)
+    free = st.fb.start[1:n + 1] == st.fb.start[:n]
+    assert free.sum() > 0.3 * n
+    assert abs(np.linalg.norm(curl[free], axis=1).mean() / (2 * np.linalg.norm(omega)) - 1) < 0.05
+    assert e["rotational_energy"] == 0.0
+    assert e["mean_neighbors"] == st.n_neighbors[:n].mean()

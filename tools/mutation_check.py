@@ -1,0 +1,164 @@
+"""Plant realistic bugs one at a time in a scratch copy of the repository and report which
+test (other than the stored energy curves) catches each. Run on demand, not in CI:
+
+    .venv/bin/python tools/mutation_check.py                 # every mutation (~1 h on 2 cores)
+    .venv/bin/python tools/mutation_check.py --only vc_sign,enstrophy_doubled
+    .venv/bin/python tools/mutation_check.py --list
+
+Each mutation is an exact text replacement in one source file (it must match as often as
+stated, so a refactor that moves the code makes the tool fail loudly rather than test
+nothing). The scratch copy gets its own Numba cache, so no compiled code of the unmutated
+sources is reused. pytest runs with -x over the suite minus tests/test_regression_energy.py
+(the stored curves): the first failing test is the one reported. The table is printed and
+written to benchmarks/results/mutations.md.
+"""
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+# name, file, old text, new text, how often old occurs, what the bug is
+MUTATIONS = [
+    ("divergence_solve_skipped", "sph/solvers/dfsph.py",
+     '    """Make v divergence-free (METHODS appendix); warm start from half the last κ."""\n',
+     '    """Make v divergence-free (METHODS appendix); warm start from half the last κ."""\n'
+     '    return 0, 0.0, 0.0\n', 1, "the divergence-free solve returns at once"),
+    ("enstrophy_doubled", "sph/diagnostics.py",
+     "ens[i] = 0.5 * mass *", "ens[i] = 1.0 * mass *", 1, "enstrophy doubled in the diagnostics"),
+    ("viscosity_x0.8", "sph/solvers/forces.py",
+     "c = 10.0 * nu", "c = 8.0 * nu", 1, "viscosity × 0.8"),
+    ("viscosity_x1.2", "sph/solvers/forces.py",
+     "c = 10.0 * nu", "c = 12.0 * nu", 1, "viscosity × 1.2"),
+    ("mp_zeta_sign", "sph/turbulence/micropolar.py",
+     "c_zeta = inverse_inertia * angular_viscosity / dt",
+     "c_zeta = -inverse_inertia * angular_viscosity / dt", 1,
+     "MP's angular-viscosity term with its sign flipped (ω anti-diffuses)"),
+    ("solid_velocity_dropped", "sph/solvers/dfsph.py",
+     "fb.source_weight, st.v_b, st.div)", "fb.source_weight, 0.0 * st.v_b, st.div)", 2,
+     "moving solids' velocity dropped from the velocity divergence"),
+    ("vc_curl_with_walls", "sph/turbulence/velocity_correction.py",
+     "ff.grad, False, st.density0,", "ff.grad, True, st.density0,", 1,
+     "VC's curl with boundary terms"),
+    ("claim1_forced", "sph/study/claims.py",
+     'parts.append(part(name, FAILS, f"energy.csv differs',
+     'parts.append(part(name, HOLDS, f"energy.csv differs', 1, "claim 1 forced to holds"),
+    ("claim2_forced", "sph/study/claims.py",
+     "verdict = HOLDS if ok_e and ok_r else FAILS", "verdict = HOLDS", 1,
+     "claim 2 forced to holds"),
+    ("claim7_forced", "sph/study/claims.py",
+     'return [part("loss vs radius", HOLDS if ok else FAILS, ev)]',
+     'return [part("loss vs radius", HOLDS, ev)]', 1, "claim 7 forced to holds"),
+    ("density_without_boundary", "sph/solvers/dfsph.py",
+     "rho[i] = mass * s + density0 * sb", "rho[i] = mass * s", 1,
+     "density sum without its boundary term"),
+    ("factor_fluid_only", "sph/solvers/dfsph.py",
+     "            vb = fb_vol[k]\n", "            vb = 0.0 * fb_vol[k]\n", 1,
+     "DFSPH factor (and G_i) from fluid-only sums"),
+    ("vc_sign", "sph/turbulence/velocity_correction.py",
+     "delta_omega[i, d] = dw", "delta_omega[i, d] = -dw", 1,
+     "VC correction with its sign flipped"),
+    ("falling_solid_velocity_sign", "sph/simulate.py",
+     "st.v_b[sel, 1] = -g * t if", "st.v_b[sel, 1] = g * t if", 1,
+     "falling solids' velocity with the wrong sign"),
+    ("emitted_at_rest", "sph/simulate.py",
+     "st.v[lo:lo + k, 0] = e.speed", "st.v[lo:lo + k, 0] = 0.0", 1,
+     "emitted particles start at rest instead of the inflow speed"),
+    ("cfl_factor_ignored", "sph/simulate.py",
+     'dt = min(dt, sc["cfl_factor"] * 0.4 * st.spacing / vmax)',
+     'dt = min(dt, 0.4 * st.spacing / vmax)', 1, "the CFL factor ignored"),
+]
+
+# fast, targeted tests first: with -x the first failure ends the run
+ORDER = ["tests/test_kernels.py", "tests/test_diagnostics.py", "tests/test_solvers.py",
+         "tests/test_turbulence.py", "tests/test_study_claims.py", "tests/test_validation.py",
+         "tests/test_scenes.py", "tests/test_neighbors.py", "tests/test_schema.py",
+         "tests/test_cli.py", "tests/test_divergence.py", "tests/test_study_config.py",
+         "tests/test_checkpoint.py", "tests/test_workflow.py"]
+
+
+def scratch_copy(dest):
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT,
+                           capture_output=True, text=True, check=True).stdout.split("\n")
+    for f in filter(None, files):
+        src = ROOT / f
+        if src.is_file():
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / f)
+
+
+def plant(dest, path, old, new, count):
+    p = dest / path
+    text = p.read_text()
+    found = text.count(old)
+    if found != count:
+        raise SystemExit(f"{path}: {old!r} found {found} times, expected {count}: update "
+                         f"tools/mutation_check.py")
+    p.write_text(text.replace(old, new))
+
+
+def run_suite(dest, timeout):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(dest / ".numba-cache"), CI="true",
+               PYTHONPATH=str(dest))
+    where = subprocess.run([sys.executable, "-c", "import sph; print(sph.__file__)"], cwd=dest,
+                           env=env, capture_output=True, text=True).stdout.strip()
+    if not where.startswith(str(dest)):
+        raise SystemExit(f"the scratch copy's tests would import sph from {where}, not {dest}")
+    tests = [t for t in ORDER if (dest / t).exists()]
+    tests += sorted(str(p.relative_to(dest)) for p in (dest / "tests").glob("test_*.py")
+                    if str(p.relative_to(dest)) not in tests
+                    and p.name != "test_regression_energy.py")
+    t0 = time.monotonic()
+    r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                        *tests], cwd=dest, env=env, capture_output=True, text=True,
+                       timeout=timeout)
+    failed = re.findall(r"^FAILED (\S+)", r.stdout, flags=re.M)
+    errors = re.findall(r"^ERROR (\S+)", r.stdout, flags=re.M)
+    return (failed + errors)[:1], r.returncode, time.monotonic() - t0, r.stdout[-1500:]
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--only", default="", help="comma list of mutation names")
+    ap.add_argument("--list", action="store_true", help="list the mutations and exit")
+    ap.add_argument("--timeout", type=float, default=3600, help="s per suite run")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "mutations.md"))
+    args = ap.parse_args(argv)
+    chosen = [m for m in MUTATIONS if not args.only or m[0] in args.only.split(",")]
+    if args.list:
+        for m in MUTATIONS:
+            print(f"{m[0]:30s} {m[1]:40s} {m[5]}")
+        return 0
+    from sph.io import atomic_write_text
+    lines = ["| planted bug | file | caught by | s |", "|---|---|---|---|"]
+    missed = 0
+    for name, path, old, new, count, what in chosen:
+        with tempfile.TemporaryDirectory(prefix=f"mut-{name}-") as tmp:
+            dest = Path(tmp)
+            scratch_copy(dest)
+            plant(dest, path, old, new, count)
+            caught, rc, secs, tail = run_suite(dest, args.timeout)
+        if rc == 0:
+            missed += 1
+        by = caught[0] if caught else ("**none**" if rc == 0 else f"pytest exit {rc}")
+        lines.append(f"| {what} (`{name}`) | `{path}` | `{by}` | {secs:.0f} |")
+        print(lines[-1], flush=True)
+        if rc not in (0, 1):
+            print(tail)
+    table = "\n".join(lines) + "\n"
+    print(table)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(Path(args.out), table)
+    print(f"{len(chosen) - missed} of {len(chosen)} caught; table in {args.out}")
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
