@@ -27,8 +27,8 @@ def scene_fingerprint(scene):
 def save(path, sim, record):
     """Write sim's state and the run record (a dict of JSON values) to path atomically."""
     st, n = sim.st, sim.st.n
-    arrays = {"x": st.x[:n], "v": st.v[:n], "kappa_div": st.kappa_div[:n],
-              "kappa_density": st.kappa_density[:n]}
+    arrays = {"x": st.x[:n], "v": st.v[:n], "warm_div": st.warm_div[:n],
+              "warm_density": st.warm_density[:n]}
     if sim.falling:                                   # moving solids; static ones are rebuilt
         arrays.update(xb=st.xb, v_b=st.v_b)
     for k, a in sim.model.state_arrays().items():
@@ -87,7 +87,7 @@ def restore(sim, meta, arrays):
     st = sim.st
     n = meta["n"]
     st.n = n
-    for k in ("x", "v", "kappa_div", "kappa_density"):
+    for k in ("x", "v", "warm_div", "warm_density"):
         getattr(st, k)[:n] = arrays[k]
     if "xb" in arrays:
         st.xb[:] = arrays["xb"]

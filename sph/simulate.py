@@ -13,7 +13,7 @@ from .scenes.build import WALL_GAP
 from .scenes.emitter import Emitter, kinematic_inflow
 from .solvers import dfsph
 from .solvers.forces import (add_viscosity, advance_position, advance_velocity, particle_volumes,
-                             serial_max, set_gravity, speed_squared)
+                             predicted_speed_squared, serial_max, set_gravity, speed_squared)
 
 PHASES = ["neighbors", "density", "factors", "divergence_solve", "non_pressure", "density_solve",
           "integration", "diagnostics"]
@@ -42,7 +42,7 @@ class State:
         self.x[:self.n] = built["x"]
         self.v[:self.n] = built["v"]
         self.rho, self.factor, self.div, self.source, self.error, self.k = (z1() for _ in range(6))
-        self.kappa_div, self.kappa_density = z1(), z1()
+        self.warm_div, self.warm_density = z1(), z1()   # last κ_v·Δt, κ·Δt²: warm starts
         self.speed2 = z1()
         self.volume = z1()                  # V_i = m/ρ_i (viscosity)
         self.tmp = np.zeros((4, cap))
@@ -126,7 +126,7 @@ class Simulation:
         return lo, hi
 
     def update_bodies(self, t):
-        """Kinematic solids: y(t) = y0 − ½gt², v = −gt, until the bottom is 2.2 d above the floor
+        """Kinematic solids: y(t) = y0 − ½gt², v = −gt, until the bottom is 2 d above the floor
         (room for one layer of water at rest density, which a sampled solid cannot expel),
         then at rest."""
         st = self.st
@@ -192,7 +192,7 @@ class Simulation:
         for a in (st.x, st.v):
             permute_rows(a, order, m, st.dv)
         col = st.tmp[0].reshape(-1, 1)
-        for a in (st.kappa_div, st.kappa_density):
+        for a in (st.warm_div, st.warm_density):
             permute_rows(a.reshape(-1, 1), order, m, col)
         self.model.permute(order, m)
 
@@ -224,12 +224,22 @@ class Simulation:
             vmax = max(vmax, float(np.abs(st.v_b[:, 1]).max()))
         return vmax
 
+    def cfl_speed(self):
+        """max |v + Δt a| over the fluid (Δt the last step's, a after the non-pressure stage, as
+        the reference implementation), and the fastest solid's speed."""
+        st = self.st
+        predicted_speed_squared(st.n, st.v, st.a, st.dt, st.speed2)
+        vmax = math.sqrt(serial_max(st.speed2, st.n))
+        if self.falling:
+            vmax = max(vmax, float(np.abs(st.v_b[:, 1]).max()))
+        return vmax
+
     def time_step(self):
-        """CFL Δt = c·0.4·d/max|v|, ≤ max_time_step and ≤ 0.125 d²/ν."""
+        """CFL Δt = c·0.4·d/max|v + Δt a|, ≤ max_time_step and ≤ 0.125 d²/ν."""
         sc, st = self.scene, self.st
         if sc["fixed_time_step"] > 0:
             return sc["fixed_time_step"]
-        vmax = self.max_speed()
+        vmax = self.cfl_speed()
         if not math.isfinite(vmax):
             raise Diverged("non-finite velocity")
         dt = sc["max_time_step"]
@@ -246,7 +256,7 @@ class Simulation:
         st = self.st
         if self.emitter is not None:
             e = self.emitter
-            kinematic_inflow(st.n, st.x, st.v, st.kappa_div, st.kappa_density, e.origin, e.hi, e.speed)
+            kinematic_inflow(st.n, st.x, st.v, st.warm_div, st.warm_density, e.origin, e.hi, e.speed)
         advance_position(st.n, st.x, st.v, st.dt, st.periodic, st.period_lo, st.period)
         st.time += st.dt
         self.update_bodies(st.time)
@@ -280,8 +290,8 @@ class Simulation:
             st.x[lo:lo + k, 0] += e.speed * (st.time - t_k)
             st.v[lo:lo + k] = 0.0
             st.v[lo:lo + k, 0] = e.speed
-            st.kappa_div[lo:lo + k] = 0.0
-            st.kappa_density[lo:lo + k] = 0.0
+            st.warm_div[lo:lo + k] = 0.0
+            st.warm_density[lo:lo + k] = 0.0
             self.model.reset(lo, lo + k)
             st.n += k
             self.n_emitted += k

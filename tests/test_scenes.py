@@ -7,7 +7,8 @@ import pandas as pd
 import pytest
 
 from sph.scenes import load_scene
-from sph.simulate import Simulation
+from sph.scenes.build import WALL_GAP
+from sph.simulate import Simulation, run
 
 
 def test_emitter_rate_and_spacing():
@@ -73,7 +74,7 @@ def test_falling_blocks_keep_fluid_outside_and_follow_free_fall(cli, tmp_path, m
         t = f["time"]
         x = pv.read(out / "frames" / f["fluid"]).points.astype(float)
         for b in blocks:
-            t_stop = math.sqrt(2 * (b["min"][1] - b["floor"] - 2.2 * spacing) / 9.81)
+            t_stop = math.sqrt(2 * (b["min"][1] - b["floor"] - 2 * WALL_GAP * spacing) / 9.81)
             dy = -0.5 * 9.81 * min(t, t_stop) ** 2
             lo = np.array(b["min"]) + [0, dy, 0]
             hi = np.array(b["max"]) + [0, dy, 0]
@@ -88,7 +89,7 @@ def test_block_positions_follow_free_fall_to_1e_9():
     sel = st.body == 1
     y0 = st.x0_b[sel, 1].copy()
     b = scene["boundaries"][1]
-    t_stop = math.sqrt(2 * (b["min"][1] - b["floor"] - 2.2 * st.spacing) / 9.81)
+    t_stop = math.sqrt(2 * (b["min"][1] - b["floor"] - 2 * WALL_GAP * st.spacing) / 9.81)
     checked = 0
     while st.time < t_stop:
         sim.update_bodies(st.time)
@@ -100,3 +101,22 @@ def test_block_positions_follow_free_fall_to_1e_9():
     assert checked > 50
     sim.update_bodies(t_stop + 0.5)
     assert np.all(st.v_b[sel] == 0.0)
+
+
+@pytest.mark.slow
+def test_default_falling_blocks_hold_their_splash():
+    """The default-scale falling blocks with `none` past the impact (0.55 s), the blocks'
+    landing (0.85 s) and the splash's second rise (~2.8 s): completed to 3.1 s, every fluid
+    particle inside the closed tank (with 4 m open walls this run stopped, diverged, at 2.2 s)."""
+    from sph.jit import set_threads
+    set_threads(2)
+    scene = load_scene("falling_blocks", [("end_time", 3.1)])
+    rows, _, summary, sim = run(scene)
+    assert summary["status"] == "completed", summary["reason"]
+    assert summary["end_time_reached"] >= 3.1 - 1e-9
+    tank = scene["boundaries"][0]
+    x = sim.st.x[:sim.st.n]
+    assert np.all(x > tank["min"]) and np.all(x < tank["max"])
+    d = pd.DataFrame(rows)
+    impact = d.kinetic_energy[(d.time > 0.5) & (d.time < 1.2)].max()
+    assert impact > 10 * d.kinetic_energy[d.time < 0.5].max()      # the impact is in the curve

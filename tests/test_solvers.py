@@ -111,12 +111,12 @@ def test_density_and_factor_are_the_pairwise_sums(splashing):
 def _solver_state(sim, velocity=None):
     """A copy of the velocities and warm starts the solves overwrite, to restore after."""
     st = sim.st
-    return st.v.copy(), st.kappa_div.copy(), st.kappa_density.copy(), st.dt
+    return st.v.copy(), st.warm_div.copy(), st.warm_density.copy(), st.dt
 
 
 def _restore(sim, saved):
     st = sim.st
-    st.v[:], st.kappa_div[:], st.kappa_density[:], st.dt = saved
+    st.v[:], st.warm_div[:], st.warm_density[:], st.dt = saved
 
 
 def _divergence(st):
@@ -188,7 +188,7 @@ def test_uniform_motion_of_fluid_and_solid_has_no_divergence():
     sim.compute_factors()
     dfsph.divergence_solve(st, sp)
     assert np.abs(st.v[:st.n] - u).max() <= 1e-12
-    st.kappa_density[:] = 0.0
+    st.warm_density[:] = 0.0
     rest = st.rho[:st.n].copy()
     st.rho[:st.n] = np.minimum(rest, st.density0)   # at rest density or below: no source
     dfsph.density_solve(st, sp)
@@ -197,9 +197,10 @@ def test_uniform_motion_of_fluid_and_solid_has_no_divergence():
 
 def test_particles_beside_walls_start_near_rest_density():
     """At t = 0 every fluid particle within the support of a wall (and not of the free
-    surface) starts within a stated band of ρ0: Akinci volumes against a lattice 1.1 spacings
-    from the wall particles. Measured on the hydrostatic column: 0.9991–1.0031 beside the
-    walls, 0.99997 in the bulk (the lattice sum of W); band [0.995, 1.01] and 1e-4."""
+    surface) starts within a stated band of ρ0: a lattice one spacing from two-sheet walls
+    whose volumes carry the wall density factor γ. Measured on the hydrostatic column: faces
+    1.0000, edges 0.993, corners 0.986; 0.99997 in the bulk (the lattice sum of W); band
+    [0.98, 1.005] and 1e-4. (With γ = 1 and one sheet the faces start at 1.064, corners 1.15.)"""
     sim = Simulation(load_scene("hydrostatic"))
     st = sim.st
     n = st.n
@@ -210,6 +211,6 @@ def test_particles_beside_walls_start_near_rest_density():
     beside = walls & below_surface
     bulk = ~walls & below_surface
     assert beside.sum() > 0.2 * n and bulk.sum() > 0.2 * n
-    assert 0.995 <= rho[beside].min() and rho[beside].max() <= 1.01, \
+    assert 0.98 <= rho[beside].min() and rho[beside].max() <= 1.005, \
         (rho[beside].min(), rho[beside].max())
     assert np.abs(rho[bulk] - 1.0).max() <= 1e-4

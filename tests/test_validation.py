@@ -21,16 +21,17 @@ def test_hydrostatic_column_settles_to_hydrostatic_pressure():
     assert last["density_error_avg"] <= scene["solver"]["density_tolerance"]
     x = st.x[:n]
     y = x[:, 1]
-    p = st.density0 * st.kappa_density[:n]          # κ = p/ρ0
-    core = np.all((x[:, [0, 2]] > 2 * st.support) & (x[:, [0, 2]] < 0.608 - 2 * st.support), axis=1)
+    p = st.density0 * st.warm_density[:n] / st.dt ** 2     # κ = p/ρ0, stored as κ·Δt²
+    core = np.all((x[:, [0, 2]] > 2 * st.support) & (x[:, [0, 2]] < 0.6 - 2 * st.support), axis=1)
     H = y[core].max() + st.radius                   # free surface of the core columns
     assert last["max_speed"] < 0.01 * math.sqrt(g * H)
     bulk = core & (y > 0.15 * H) & (y < 0.7 * H)
     slope, p_floor = np.polyfit(y[bulk], p[bulk], 1)
-    # measured (r = 0.02 m, 3 s): p_floor 3.8 % and the gradient 5.1 % below ρ0·g(·H); the
-    # bounds leave 1.2 and 1.9 points of margin (a pressure 10 % off fails both)
-    assert abs(p_floor - st.density0 * g * H) < 0.05 * st.density0 * g * H
-    assert abs(-slope - st.density0 * g) < 0.07 * st.density0 * g
+    # measured (r = 0.02 m, 3 s): p_floor 0.70 % and the gradient 0.65 % above ρ0·g(·H) (with
+    # γ = 1 one-sheet walls: 3.8 % and 5.1 % below); the 2 % bounds leave ~1.3 points of margin
+    # (a pressure 3 % off fails both)
+    assert abs(p_floor - st.density0 * g * H) < 0.02 * st.density0 * g * H
+    assert abs(-slope - st.density0 * g) < 0.02 * st.density0 * g
 
 
 def test_dam_break_energy_containment_and_front():
@@ -74,6 +75,34 @@ def test_taylor_green_never_gains_energy_over_the_exact_decay():
     assert summary["status"] == "completed"
     assert (d.kinetic_energy / exact).max() < 1.01
     assert np.all(np.diff(d.kinetic_energy) <= 1e-9 * d.kinetic_energy[0])
+
+
+def test_thin_tank_starts_without_an_eruption():
+    """A column at rest with its first layers one spacing from the walls (the default inset
+    placement) collapses smoothly: E_kin + E_pot never exceeds its start (1 % allowed), E_kin at
+    5 ms is below 1 % of E_pot (the free fall has barely begun), and no particle leaves the
+    tank over 0.2 s (the front reaches the far wall at ~0.19 s). Before the wall density
+    factor γ: E_kin = 0.131 J against E_pot = 0.097 J at 5 ms, diverged at 0.14 s."""
+    from sph import diagnostics
+    from sph.simulate import Simulation
+    scene = load_scene("thin_tank")
+    sim = Simulation(scene)
+    st = sim.st
+    tank = scene["boundaries"][0]
+    lo, hi = np.array(tank["min"]), np.array(tank["max"])
+    e = diagnostics.energies(st, None)
+    e0 = e["kinetic_energy"] + e["potential_energy"]
+    worst, outside, early = -1.0, 0, None
+    while st.time < scene["end_time"] - 1e-12:
+        sim.step()
+        e = diagnostics.energies(st, None)
+        worst = max(worst, (e["kinetic_energy"] + e["potential_energy"] - e0) / e0)
+        if early is None and st.time >= 0.005:
+            early = e["kinetic_energy"] / e0
+        x = st.x[:st.n]
+        outside = max(outside, int((np.any(x < lo, axis=1)
+                                    | np.any(x[:, [0, 2]] > hi[[0, 2]], axis=1)).sum()))
+    assert worst <= 0.01 and early < 0.01 and outside == 0, (worst, early, outside)
 
 
 def _decay_rate(nu):

@@ -29,11 +29,12 @@ def snakemake(workdir, *args, timeout=HANG_TIMEOUT):
                           text=True, env=env, timeout=timeout)
 
 
-# measured 2026-12-15: 1 byte-identical; 2 VC enstrophy 1.97 -> 1.29 (falls), MP 1.97 -> 1.97;
-# 3 ratio 0.655 (outside [0.667, 1.5]); 4 MP x1.00, VC x0.988, peak window not reached;
-# 5 run too short; 7 loss 2.72 % (r = 0.03 m) < 2.76 % (r = 0.04 m)
+# measured 2026-12-15: 1 byte-identical; 2 VC enstrophy 2.06 -> 1.33 (falls), MP 2.06 -> 2.06;
+# 3 ratio 0.649 (outside [0.667, 1.5]); 4 MP x1.00, VC x0.988, peak window not reached;
+# 5 run too short; 7 loss 5.77 % (r = 0.03 m) > 4.06 % (r = 0.04 m) by 0.2 s, the start-up
+# settling of the cylinder's caps (before the wall density factor: 2.72 % < 2.76 %, holds)
 CI_VERDICTS = {1: "holds", 2: "does not hold", 3: "does not hold", 4: "does not hold",
-               5: "not measurable", 7: "holds"}
+               5: "not measurable", 7: "does not hold"}
 
 
 @pytest.fixture(scope="module")

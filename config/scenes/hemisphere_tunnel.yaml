@@ -19,7 +19,7 @@ solver:
 frames: {fps: 20}
 emitter:
   enabled: true
-  origin: [1.1, 0.6, -4.0]   # first layer 1.1 d from the back wall and floor at ci scale
+  origin: [1.1, 0.6, -4.0]   # first layer 1.1 d from the back wall and floor at ci scale (≥ d)
   width: 8.0
   height: 5.0
   speed: 18.8

@@ -1,7 +1,7 @@
 # A column of water at rest in a closed box: after settling, p = ρ0·g·depth.
-# The lattice is wall-fitted: its layers sit 1.1 d from the walls, where an Akinci wall leaves
-# a layer at rest density (the reference's inset placement starts it 6-15 % compressed).
-# The box side 0.608 m = (14 − 1 + 2.2)·d at r = 0.02 m holds 14 layers exactly (5488 particles).
+# The lattice is wall-fitted: its outer layers sit one spacing d from the walls, where the
+# walls (with their density factor γ) leave them at rest density.
+# The box side 0.6 m = (14 + 1)·d at r = 0.02 m holds 14 layers exactly (5488 particles).
 # The viscosity (0.05 m²/s) damps the settling of the free surface.
 name: hydrostatic
 description: Water column at rest in a closed box
@@ -16,12 +16,12 @@ solver:
 fluid_blocks:
   - type: box
     min: [0.0, 0.0, 0.0]
-    max: [0.608, 1.2, 0.608]
+    max: [0.6, 1.2, 0.6]
     placement: wall_fitted
 boundaries:
   - type: box_walls
     min: [0.0, 0.0, 0.0]
-    max: [0.608, 1.6, 0.608]
+    max: [0.6, 1.6, 0.6]
 scales:
   ci: {particle_radius: 0.02}
   default: {particle_radius: 0.02}

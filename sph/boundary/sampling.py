@@ -87,28 +87,49 @@ def cylinder_surface(center, radius, height, s, axis=1):
     return np.concatenate([p, disk(center, radius - s, s, axis), disk(top, radius - s, s, axis)])
 
 
+# Sheets r apart that sample each solid, on its solid side: one sheet lets a particle that
+# overshoots at impact slip through (the thin-tank run-up at the far wall did, by 0.05 d);
+# a second sheet behind it stops that. Solid blocks: nested shells down to one support deep.
+SHEETS = {"box_walls": 2, "cylinder_walls": 2, "sphere": 2, "hemisphere": 2, "box": 5}
+
+
 def sample_shape(shape, s):
-    """Boundary points for one validated shape table."""
+    """(boundary points, number of sheets) for one validated shape table."""
     t = shape["type"]
     if t == "box_walls":
-        return box_surface(shape["min"], shape["max"], s, skip_top=shape["open_top"],
-                           skip_end=shape["open_end"])
+        lo, hi = np.asarray(shape["min"], float), np.asarray(shape["max"], float)
+        outer_lo, outer_hi = lo - s, hi + s           # the second sheet outside the tank
+        if shape["open_top"]:
+            outer_hi[1] = hi[1]
+        if shape["open_end"]:
+            outer_hi[0] = hi[0]
+        return np.concatenate([box_surface(lo, hi, s, skip_top=shape["open_top"],
+                                           skip_end=shape["open_end"]),
+                               box_surface(outer_lo, outer_hi, s, skip_top=shape["open_top"],
+                                           skip_end=shape["open_end"])]), SHEETS[t]
     if t == "box":
         # a solid block: nested shells r apart down to one support deep, so a fast particle
         # that crosses the surface still meets boundary density (no tunnelling)
         lo, hi = np.asarray(shape["min"], float), np.asarray(shape["max"], float)
         shells = []
-        for k in range(5):
+        for k in range(SHEETS[t]):
             a, b = lo + k * s, hi - k * s
             if np.any(b - a < s):
                 break
             shells.append(box_surface(a, b, s))
-        return np.concatenate(shells)
+        return np.concatenate(shells), len(shells)
     if t == "sphere":
-        return sphere(shape["center"], shape["radius"], s)
+        c, R = shape["center"], shape["radius"]
+        return np.concatenate([sphere(c, R, s), sphere(c, max(R - s, 0.5 * s), s)]), SHEETS[t]
     if t == "hemisphere":
-        dome = sphere(shape["center"], shape["radius"], s, upper_only=True)
-        return np.concatenate([dome, disk(shape["center"], shape["radius"] - s, s)])
+        # the dome alone: it stands on another solid, whose surface is its base (a base disk
+        # there would count the floor's density twice); its second sheet inside
+        c, R = shape["center"], shape["radius"]
+        return np.concatenate([sphere(c, R, s, upper_only=True),
+                               sphere(c, max(R - s, 0.5 * s), s, upper_only=True)]), SHEETS[t]
     if t == "cylinder_walls":
-        return cylinder_surface(shape["center"], shape["radius"], shape["height"], s)
+        c, R, H = np.asarray(shape["center"], float), shape["radius"], shape["height"]
+        below = c - np.array([0.0, s, 0.0])
+        return np.concatenate([cylinder_surface(c, R, H, s),
+                               cylinder_surface(below, R + s, H + 2 * s, s)]), SHEETS[t]
     raise ValueError(f"unknown shape {t}")

@@ -4,12 +4,13 @@ import math
 import numpy as np
 
 from ..boundary import boundary_volumes, sample_shape
+from ..boundary.volumes import wall_density_factor
 from ..schema import ConfigError
 
 
-# Gap (in spacings d) at which a lattice layer beside an Akinci wall sampled at spacing r
-# starts at ρ0 (measured: 1.064 ρ0 at 1.0 d, 0.986 ρ0 at 1.125 d).
-WALL_GAP = 1.1
+# Gap (in spacings d) at which a lattice layer beside a wall starts at ρ0: one spacing, as a
+# fluid layer (the boundary volumes carry the wall density factor γ that makes it so).
+WALL_GAP = 1.0
 
 
 def _axis_points(lo, hi, d, placement):
@@ -18,8 +19,9 @@ def _axis_points(lo, hi, d, placement):
         n = max(1, int(round(L / d)))
         return lo + d * (np.arange(n) + 0.5)
     if placement == "wall_fitted":
+        # as many layers as fit WALL_GAP·d from both faces, the leftover split evenly
         n = max(1, int(math.floor((L - 2 * WALL_GAP * d) / d + 1e-6)) + 1)
-        return lo + WALL_GAP * d + d * np.arange(n)
+        return lo + 0.5 * (L - (n - 1) * d) + d * np.arange(n)
     n = max(1, int(round(L / d)) - 1)
     return lo + d * (np.arange(n) + 1.0)
 
@@ -68,13 +70,20 @@ def build_scene(scene):
     if len(x) == 0 and not scene["emitter"]["enabled"]:
         raise ConfigError("fluid_blocks: the blocks hold no fluid particle at this particle_radius")
     initial_velocity(scene, x, v)
-    pts, body = [], []
+    pts, body, gamma = [], [], []
     for n, shape in enumerate(scene["boundaries"]):
-        p = sample_shape(shape, r)
+        p, sheets = sample_shape(shape, r)
         pts.append(p)
         body.append(np.full(len(p), n, dtype=np.int64))
+        gamma.append(np.full(len(p), wall_density_factor(sheets)))
     xb = np.concatenate(pts) if pts else np.zeros((0, 3))
     body = np.concatenate(body) if body else np.zeros(0, dtype=np.int64)
-    vol_b = boundary_volumes(xb, body, 4 * r) if len(xb) else np.zeros(0)
+    gamma = np.concatenate(gamma) if gamma else np.zeros(0)
+    # volume groups: the static solids together (where two touch, each sees the other's
+    # particles), every moving solid on its own (its neighbours change as it moves)
+    moving = np.array([shape.get("motion", "static") != "static" for shape in scene["boundaries"]],
+                      dtype=bool)
+    group = np.where(moving[body], body, -1) if len(body) else body
+    vol_b = boundary_volumes(xb, group, gamma, 4 * r) if len(xb) else np.zeros(0)
     return {"x": np.ascontiguousarray(x), "v": np.ascontiguousarray(v),
             "xb": np.ascontiguousarray(xb), "body": body, "vol_b": vol_b}

@@ -43,7 +43,7 @@ class Emitter:
 
 
 @pnjit
-def kinematic_inflow(n, x, v, kappa_div, kappa_density, lo, hi, speed):
+def kinematic_inflow(n, x, v, warm_div, warm_density, lo, hi, speed):
     """Particles inside the emitter zone move at the inflow velocity (U, 0, 0); their pressure
     warm starts are cleared, so no pressure built up while driven leaves the zone with them."""
     for i in prange(n):
@@ -52,5 +52,5 @@ def kinematic_inflow(n, x, v, kappa_div, kappa_density, lo, hi, speed):
             v[i, 0] = speed
             v[i, 1] = 0.0
             v[i, 2] = 0.0
-            kappa_div[i] = 0.0
-            kappa_density[i] = 0.0
+            warm_div[i] = 0.0
+            warm_density[i] = 0.0

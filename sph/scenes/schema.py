@@ -82,8 +82,9 @@ def scene_schema():
                 "velocity": Key("vec3", V0, "initial velocity", "m/s"),
                 "placement": Key("str", "inset", "inset: round(L/d)−1 layers one spacing in "
                                  "(reference); centered: round(L/d) layers at (k+½)d (periodic "
-                                 "boxes); wall_fitted: first layer 1.1 d from the faces, where "
-                                 "an Akinci wall leaves it at rest density",
+                                 "boxes); wall_fitted: as many layers as fit one spacing from "
+                                 "both faces, centred (a side of (n + 1)·d holds n layers d "
+                                 "from each wall, at rest density)",
                                  choices=["inset", "centered", "wall_fitted"]),
             },
             "cylinder": {

@@ -81,12 +81,34 @@ def divergence_source(n, div, n_neighbors, min_neighbors, tension, source):
 
 
 @pnjit
-def density_source(n, rho, density0, dt, div, tension, source):
-    """Source of the density solve: ρ̂_adv − 1 with ρ̂_adv = max(ρ̂ + Δt Dρ̂/Dt, 1) (no clamp
-    with tension)."""
+def density_source(n, rho, density0, dt, div, source):
+    """Source of the density solve: ρ̂_adv − 1, ρ̂_adv = ρ̂ + Δt Dρ̂/Dt, unclamped as in the
+    reference (an under-dense particle lowers its own κ; the κ ≥ 0 clamp keeps pressure
+    repulsive unless tension is allowed)."""
     for i in prange(n):
         r = rho[i] / density0 + dt * div[i]
-        source[i] = r - 1.0 if (r > 1.0 or tension) else 0.0
+        source[i] = r - 1.0
+
+
+# Warm-start caps of the reference implementation, on the Δt-independent stored values
+# κ_v·Δt (divergence) and κ·Δt² (density): a particle that stopped compressing starts at 0,
+# one that compresses at half its last value, capped (a rare spike does not carry over).
+DIVERGENCE_WARM_START_CAP = 0.5
+DENSITY_WARM_START_CAP = 0.00025
+
+
+@pnjit
+def warm_start(n, stored, source, cap, tension, k):
+    """k_i = ½ min(stored_i, cap) where the source compresses (> 0), else 0; with tension
+    (periodic boxes, κ of either sign) ½ stored_i everywhere. stored: the last solve's k."""
+    for i in prange(n):
+        s = stored[i]
+        if tension:
+            k[i] = 0.5 * s
+        elif source[i] > 0.0:
+            k[i] = 0.5 * (s if s < cap else cap)
+        else:
+            k[i] = 0.0
 
 
 @pnjit
@@ -193,18 +215,19 @@ def jacobi_solve(st, source, k, tolerance, min_iter, max_iter, tension):
 
 
 def divergence_solve(st, p):
-    """Make v divergence-free (METHODS appendix); warm start from half the last κ."""
+    """Make v divergence-free (METHODS appendix); warm start from half the last κ (capped)."""
     n = st.n
     ff, fb = st.ff, st.fb
     velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
                         fb.source_weight, st.v_b, st.div)
     divergence_source(n, st.div, st.n_neighbors, 20, p["allow_tension"], st.source)
-    scale_into(n, st.kappa_div, 0.5 * st.dt, st.k)
+    warm_start(n, st.warm_div, st.source, DIVERGENCE_WARM_START_CAP, p["allow_tension"],
+               st.k)
     it, avg, mx = jacobi_solve(st, st.source, st.k, p["divergence_tolerance"] / st.dt,
                                p["divergence_min_iterations"], p["divergence_max_iterations"],
                                p["allow_tension"])
     add_scaled(n, st.v, st.dv, 1.0)
-    scale_into(n, st.k, 1.0 / st.dt, st.kappa_div)
+    scale_into(n, st.k, 1.0, st.warm_div)              # κ_v·Δt: independent of Δt
     return it, avg * st.dt, mx * st.dt
 
 
@@ -215,11 +238,12 @@ def density_solve(st, p):
     dt = st.dt
     velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
                         fb.source_weight, st.v_b, st.div)
-    density_source(n, st.rho, st.density0, dt, st.div, p["allow_tension"], st.source)
-    scale_into(n, st.kappa_density, 0.5 * dt * dt, st.k)
+    density_source(n, st.rho, st.density0, dt, st.div, st.source)
+    warm_start(n, st.warm_density, st.source, DENSITY_WARM_START_CAP,
+               p["allow_tension"], st.k)
     it, avg, mx = jacobi_solve(st, st.source, st.k, p["density_tolerance"],
                                p["density_min_iterations"], p["density_max_iterations"],
                                p["allow_tension"])
     add_scaled(n, st.v, st.dv, 1.0 / dt)
-    scale_into(n, st.k, 1.0 / (dt * dt), st.kappa_density)
+    scale_into(n, st.k, 1.0, st.warm_density)          # κ·Δt²
     return it, avg, mx

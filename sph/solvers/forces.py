@@ -71,6 +71,16 @@ def speed_squared(n, v, out):
         out[i] = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
 
 
+@pnjit
+def predicted_speed_squared(n, v, a, dt, out):
+    """out_i = |v_i + Δt a_i|² (the CFL speed: the velocity the step is about to reach)."""
+    for i in prange(n):
+        x = v[i, 0] + dt * a[i, 0]
+        y = v[i, 1] + dt * a[i, 1]
+        z = v[i, 2] + dt * a[i, 2]
+        out[i] = x * x + y * y + z * z
+
+
 @njit
 def serial_max(a, n):
     """max of a[:n] (0 if empty); NaN propagates."""
