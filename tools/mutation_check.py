@@ -5,9 +5,9 @@ test (other than the stored energy curves) catches each. Run on demand, not in C
     .venv/bin/python tools/mutation_check.py --only vc_sign,enstrophy_doubled
     .venv/bin/python tools/mutation_check.py --list
 
-Each mutation is an exact text replacement in one source file (it must match as often as
-stated, so a refactor that moves the code makes the tool fail loudly rather than test
-nothing). The scratch copy gets its own Numba cache, so no compiled code of the unmutated
+Each mutation is an exact text replacement in one source file of the committed tree (HEAD:
+commit what you want checked). It must match as often as stated, so a refactor that moves the
+code makes the tool fail loudly rather than test nothing. The scratch copy gets its own Numba cache, so no compiled code of the unmutated
 sources is reused. pytest runs with -x over the suite minus tests/test_regression_energy.py
 (the stored curves): the first failing test is the one reported. The table is printed and
 written to benchmarks/results/mutations.md.
@@ -15,7 +15,6 @@ written to benchmarks/results/mutations.md.
 import argparse
 import os
 import re
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -85,13 +84,10 @@ ORDER = ["tests/test_kernels.py", "tests/test_diagnostics.py", "tests/test_solve
 
 
 def scratch_copy(dest):
-    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT,
-                           capture_output=True, text=True, check=True).stdout.split("\n")
-    for f in filter(None, files):
-        src = ROOT / f
-        if src.is_file():
-            (dest / f).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dest / f)
+    """The committed tree (HEAD), so that edits made while the tool runs cannot leak in."""
+    archive = subprocess.run(["git", "archive", "--format=tar", "HEAD"], cwd=ROOT,
+                             capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
 
 
 def plant(dest, path, old, new, count):
