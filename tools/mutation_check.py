@@ -7,8 +7,8 @@ test (other than the stored energy curves) catches each. Run on demand, not in C
 
 Each mutation is an exact text replacement in one source file of the committed tree (HEAD:
 commit what you want checked). It must match as often as stated, so a refactor that moves the
-code makes the tool fail loudly rather than test nothing. The scratch copy gets its own Numba cache, so no compiled code of the unmutated
-sources is reused. pytest runs with -x over the suite minus tests/test_regression_energy.py
+code makes the tool fail loudly rather than test nothing. The scratch copy gets its own
+Numba cache, so no compiled code of the unmutated sources is reused. pytest runs with -x over the suite minus tests/test_regression_energy.py
 (the stored curves): the first failing test is the one reported. The table is printed and
 written to benchmarks/results/mutations.md.
 """
@@ -83,11 +83,15 @@ ORDER = ["tests/test_kernels.py", "tests/test_diagnostics.py", "tests/test_solve
          "tests/test_checkpoint.py", "tests/test_workflow.py"]
 
 
-def scratch_copy(dest):
-    """The committed tree (HEAD), so that edits made while the tool runs cannot leak in."""
-    archive = subprocess.run(["git", "archive", "--format=tar", "HEAD"], cwd=ROOT,
-                             capture_output=True, check=True).stdout
-    subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
+def committed_tree():
+    """A tar of the committed tree (HEAD), taken once: commits or edits made while the tool
+    runs cannot leak into later mutations."""
+    return subprocess.run(["git", "archive", "--format=tar", "HEAD"], cwd=ROOT,
+                          capture_output=True, check=True).stdout
+
+
+def scratch_copy(dest, tree):
+    subprocess.run(["tar", "-x", "-C", str(dest)], input=tree, check=True)
 
 
 def plant(dest, path, old, new, count):
@@ -133,12 +137,13 @@ def main(argv=None):
             print(f"{m[0]:30s} {m[1]:40s} {m[5]}")
         return 0
     from sph.io import atomic_write_text
+    tree = committed_tree()
     lines = ["| planted bug | file | caught by | s |", "|---|---|---|---|"]
     missed = 0
     for name, path, old, new, count, what in chosen:
         with tempfile.TemporaryDirectory(prefix=f"mut-{name}-") as tmp:
             dest = Path(tmp)
-            scratch_copy(dest)
+            scratch_copy(dest, tree)
             plant(dest, path, old, new, count)
             caught, rc, secs, tail = run_suite(dest, args.timeout)
         if rc == 0:
