@@ -27,8 +27,8 @@ sys.path.insert(0, str(ROOT))
 # name, file, old text, new text, how often old occurs, what the bug is
 MUTATIONS = [
     ("divergence_solve_skipped", "sph/solvers/dfsph.py",
-     '    """Make v divergence-free (METHODS appendix); warm start from half the last κ."""\n',
-     '    """Make v divergence-free (METHODS appendix); warm start from half the last κ."""\n'
+     '    """Make v divergence-free (METHODS appendix); warm start from half the last κ (capped)."""\n',
+     '    """Make v divergence-free (METHODS appendix); warm start from half the last κ (capped)."""\n'
      '    return 0, 0.0, 0.0\n', 1, "the divergence-free solve returns at once"),
     ("enstrophy_doubled", "sph/diagnostics.py",
      "ens[i] = 0.5 * mass *", "ens[i] = 1.0 * mass *", 1, "enstrophy doubled in the diagnostics"),
@@ -137,6 +137,11 @@ def main(argv=None):
             print(f"{m[0]:30s} {m[1]:40s} {m[5]}")
         return 0
     from sph.io import atomic_write_text
+    for name, path, old, new, count, what in chosen:          # every anchor before any run
+        found = (ROOT / path).read_text().count(old)
+        if found != count:
+            raise SystemExit(f"{name}: {path} holds its text {found} times, expected {count}: "
+                             f"update tools/mutation_check.py")
     tree = committed_tree()
     lines = ["| planted bug | file | caught by | s |", "|---|---|---|---|"]
     missed = 0
