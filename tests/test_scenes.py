@@ -117,6 +117,11 @@ def test_default_falling_blocks_hold_their_splash():
     tank = scene["boundaries"][0]
     x = sim.st.x[:sim.st.n]
     assert np.all(x > tank["min"]) and np.all(x < tank["max"])
+    # the curve holds the impact and the second peak (measured: 2.7e3 J of settling before
+    # 0.5 s, 4.5e5 J at the impact, 1.9e5 J at the second peak near 1.6 s)
     d = pd.DataFrame(rows)
+    settle = d.kinetic_energy[d.time < 0.5].max()
     impact = d.kinetic_energy[(d.time > 0.5) & (d.time < 1.2)].max()
-    assert impact > 10 * d.kinetic_energy[d.time < 0.5].max()      # the impact is in the curve
+    second = d.kinetic_energy[(d.time > 1.2) & (d.time < 2.2)].max()
+    trough = d.kinetic_energy[(d.time > 0.8) & (d.time < 1.6)].min()
+    assert impact > 50 * settle and second > 1.5 * trough, (settle, impact, trough, second)

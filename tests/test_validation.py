@@ -51,7 +51,7 @@ def test_dam_break_energy_containment_and_front():
         fronts.append(st.x[:st.n, 0].max())
     assert worst <= 0.005
     # ... and from below: the flow keeps most of the potential energy it has released
-    # (measured at 0.8 s: E_kin 2039 J of 3026 J released, 0.67)
+    # (measured at 0.8 s: E_kin 1986 J of 3037 J released, 0.65)
     released = e0 - e["potential_energy"]
     assert e["kinetic_energy"] >= 0.55 * released, (e["kinetic_energy"], released)
     x = st.x[:st.n]
