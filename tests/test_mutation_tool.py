@@ -10,6 +10,7 @@ import mutation_check  # noqa: E402
 
 
 def test_every_mutation_anchor_matches():
-    for name, path, old, new, count, what in mutation_check.MUTATIONS:
+    for name, path, old, new, count, what, first in mutation_check.MUTATIONS:
         assert old != new, name
         assert (ROOT / path).read_text().count(old) == count, (name, path)
+        assert (ROOT / first.split("::")[0]).is_file(), (name, first)

@@ -125,3 +125,17 @@ def test_default_falling_blocks_hold_their_splash():
     second = d.kinetic_energy[(d.time > 1.2) & (d.time < 2.2)].max()
     trough = d.kinetic_energy[(d.time > 0.8) & (d.time < 1.6)].min()
     assert impact > 50 * settle and second > 1.5 * trough, (settle, impact, trough, second)
+
+
+def test_emitted_layers_start_at_the_inflow_speed():
+    """Each emitted layer enters with v = (U, 0, 0), placed on by U times its age in the step."""
+    scene = load_scene("hemisphere_tunnel", [("scale", "ci"), ("end_time", 0.2)])
+    sim = Simulation(scene)
+    st, e = sim.st, sim.emitter
+    n0 = st.n
+    st.time += 3.5 * st.spacing / e.speed                  # three layers are due
+    sim.emit()
+    new = slice(n0, st.n)
+    assert st.n - n0 == 3 * len(e.layer)
+    np.testing.assert_array_equal(st.v[new], np.tile([e.speed, 0.0, 0.0], (st.n - n0, 1)))
+    assert np.all(st.x[new, 0] >= e.layer[0, 0] - 1e-12)

@@ -1,4 +1,6 @@
 """DFSPH Jacobi passes: the regrouped sums equal the pairwise formulas of METHODS' appendix."""
+import math
+
 import numpy as np
 import pytest
 
@@ -214,3 +216,18 @@ def test_particles_beside_walls_start_near_rest_density():
     assert 0.98 <= rho[beside].min() and rho[beside].max() <= 1.005, \
         (rho[beside].min(), rho[beside].max())
     assert np.abs(rho[bulk] - 1.0).max() <= 1e-4
+
+
+def test_cfl_time_step_is_the_stated_formula():
+    """Δt = c·0.4·d / max|v + Δt a| for two CFL factors c (below the other limits)."""
+    for c in (0.5, 1.0):
+        sim = Simulation(load_scene("dam_break", [("scale", "ci"), ("cfl_factor", c),
+                                                  ("viscosity", 0.0)]))
+        st = sim.st
+        st.v[:st.n] = 0.0
+        st.v[7] = [3.0, -4.0, 0.0]                             # |v| = 5 m/s
+        st.a[:st.n] = 0.0
+        st.a[7] = [0.0, 0.0, 120.0]
+        st.dt = 0.01                                            # |v + Δt a| = 5·√(1 + 0.0576)
+        speed = math.sqrt(3.0 ** 2 + 4.0 ** 2 + 1.2 ** 2)
+        assert sim.time_step() == pytest.approx(c * 0.4 * st.spacing / speed, rel=1e-12)

@@ -384,3 +384,18 @@ def test_mp_angular_viscosity_conserves_and_dissipates_spin():
     spin1 = (vol * (mp.omega[:n] ** 2).sum(axis=1)).sum()
     assert spin1 < spin0 * (1 - 1e-3), (spin0, spin1)
     assert np.all(st.a[:n] == 0.0)                      # ν_t = 0: no back-coupling
+
+
+def test_vc_curl_ignores_walls():
+    """VC's curl is the fluid-only difference curl (walls are not in eq. 6's sum): fluid in
+    uniform translation beside static walls has c = 0, so with ω = 0 VC changes nothing. (With
+    the walls' terms the particles beside them would see v_i − v_b = U and be spun.)"""
+    sim = Simulation(load_scene("hydrostatic"))
+    st = sim.st
+    n = st.n
+    u = np.array([0.4, 0.0, -0.3])
+    st.v[:n] = u
+    vc = VelocityCorrection({"relax_factor": 0.5, "profile": "free_vortex"}, st.capacity)
+    vc.apply(st)
+    assert np.abs(vc.curl[:n]).max() <= 1e-12 * np.linalg.norm(u) / st.spacing
+    assert np.abs(st.v[:n] - u).max() <= 1e-12

@@ -9,7 +9,7 @@ Each mutation is an exact text replacement in one source file of the committed t
 commit what you want checked). It must match as often as stated, so a refactor that moves the
 code makes the tool fail loudly rather than test nothing. The scratch copy gets its own
 Numba cache, so no compiled code of the unmutated sources is reused. pytest runs with -x over the suite minus tests/test_regression_energy.py
-(the stored curves): the first failing test is the one reported. The table is printed and
+(the stored curves), the expected catcher first: the first failing test is the one reported. The table is printed and
 written to benchmarks/results/mutations.md.
 """
 import argparse
@@ -29,50 +29,66 @@ MUTATIONS = [
     ("divergence_solve_skipped", "sph/solvers/dfsph.py",
      '    """Make v divergence-free (METHODS appendix); warm start from half the last κ (capped)."""\n',
      '    """Make v divergence-free (METHODS appendix); warm start from half the last κ (capped)."""\n'
-     '    return 0, 0.0, 0.0\n', 1, "the divergence-free solve returns at once"),
+     '    return 0, 0.0, 0.0\n', 1, "the divergence-free solve returns at once",
+     "tests/test_solvers.py::test_divergence_solve_removes_the_velocity_divergence"),
     ("enstrophy_doubled", "sph/diagnostics.py",
-     "ens[i] = 0.5 * mass *", "ens[i] = 1.0 * mass *", 1, "enstrophy doubled in the diagnostics"),
+     "ens[i] = 0.5 * mass *", "ens[i] = 1.0 * mass *", 1, "enstrophy doubled in the diagnostics",
+     "tests/test_diagnostics.py"),
     ("viscosity_x0.8", "sph/solvers/forces.py",
-     "c = 10.0 * nu", "c = 8.0 * nu", 1, "viscosity × 0.8"),
+     "c = 10.0 * nu", "c = 8.0 * nu", 1, "viscosity × 0.8",
+     "tests/test_validation.py::test_taylor_green_viscous_decay_is_pinned"),
     ("viscosity_x1.2", "sph/solvers/forces.py",
-     "c = 10.0 * nu", "c = 12.0 * nu", 1, "viscosity × 1.2"),
+     "c = 10.0 * nu", "c = 12.0 * nu", 1, "viscosity × 1.2",
+     "tests/test_validation.py::test_taylor_green_viscous_decay_is_pinned"),
     ("mp_zeta_sign", "sph/turbulence/micropolar.py",
      "c_zeta = inverse_inertia * angular_viscosity / dt",
      "c_zeta = -inverse_inertia * angular_viscosity / dt", 1,
-     "MP's angular-viscosity term with its sign flipped (ω anti-diffuses)"),
+     "MP's angular-viscosity term with its sign flipped (ω anti-diffuses)",
+     "tests/test_turbulence.py::test_mp_angular_viscosity_conserves_and_dissipates_spin"),
     ("solid_velocity_dropped", "sph/solvers/dfsph.py",
      "fb.source_weight, st.v_b, st.div)", "fb.source_weight, 0.0 * st.v_b, st.div)", 2,
-     "moving solids' velocity dropped from the velocity divergence"),
+     "moving solids' velocity dropped from the velocity divergence",
+     "tests/test_solvers.py::test_uniform_motion_of_fluid_and_solid_has_no_divergence"),
     ("vc_curl_with_walls", "sph/turbulence/velocity_correction.py",
      "ff.grad, False, st.density0,", "ff.grad, True, st.density0,", 1,
-     "VC's curl with boundary terms"),
+     "VC's curl with boundary terms",
+     "tests/test_turbulence.py::test_vc_curl_ignores_walls"),
     ("claim1_forced", "sph/study/claims.py",
      'parts.append(part(name, FAILS, f"energy.csv differs',
-     'parts.append(part(name, HOLDS, f"energy.csv differs', 1, "claim 1 forced to holds"),
+     'parts.append(part(name, HOLDS, f"energy.csv differs', 1, "claim 1 forced to holds",
+     "tests/test_study_claims.py"),
     ("claim2_forced", "sph/study/claims.py",
      "verdict = HOLDS if ok_e and ok_r else FAILS", "verdict = HOLDS", 1,
-     "claim 2 forced to holds"),
+     "claim 2 forced to holds",
+     "tests/test_study_claims.py"),
     ("claim7_forced", "sph/study/claims.py",
      'return [part("loss vs radius", HOLDS if ok else FAILS, ev)]',
-     'return [part("loss vs radius", HOLDS, ev)]', 1, "claim 7 forced to holds"),
+     'return [part("loss vs radius", HOLDS, ev)]', 1, "claim 7 forced to holds",
+     "tests/test_study_claims.py"),
     ("density_without_boundary", "sph/solvers/dfsph.py",
      "rho[i] = mass * s + density0 * sb", "rho[i] = mass * s", 1,
-     "density sum without its boundary term"),
+     "density sum without its boundary term",
+     "tests/test_solvers.py::test_density_and_factor_are_the_pairwise_sums"),
     ("factor_fluid_only", "sph/solvers/dfsph.py",
      "            vb = fb_vol[k]\n", "            vb = 0.0 * fb_vol[k]\n", 1,
-     "DFSPH factor (and G_i) from fluid-only sums"),
+     "DFSPH factor (and G_i) from fluid-only sums",
+     "tests/test_solvers.py::test_density_and_factor_are_the_pairwise_sums"),
     ("vc_sign", "sph/turbulence/velocity_correction.py",
      "delta_omega[i, d] = dw", "delta_omega[i, d] = -dw", 1,
-     "VC correction with its sign flipped"),
+     "VC correction with its sign flipped",
+     "tests/test_turbulence.py::test_vc_gives_the_spin_back_in_its_own_sense"),
     ("falling_solid_velocity_sign", "sph/simulate.py",
      "st.v_b[sel, 1] = -g * t if", "st.v_b[sel, 1] = g * t if", 1,
-     "falling solids' velocity with the wrong sign"),
+     "falling solids' velocity with the wrong sign",
+     "tests/test_scenes.py::test_block_positions_follow_free_fall_to_1e_9"),
     ("emitted_at_rest", "sph/simulate.py",
      "st.v[lo:lo + k, 0] = e.speed", "st.v[lo:lo + k, 0] = 0.0", 1,
-     "emitted particles start at rest instead of the inflow speed"),
+     "emitted particles start at rest instead of the inflow speed",
+     "tests/test_scenes.py::test_emitted_layers_start_at_the_inflow_speed"),
     ("cfl_factor_ignored", "sph/simulate.py",
      'dt = min(dt, sc["cfl_factor"] * 0.4 * st.spacing / vmax)',
-     'dt = min(dt, 0.4 * st.spacing / vmax)', 1, "the CFL factor ignored"),
+     'dt = min(dt, 0.4 * st.spacing / vmax)', 1, "the CFL factor ignored",
+     "tests/test_solvers.py::test_cfl_time_step_is_the_stated_formula"),
 ]
 
 # fast, targeted tests first: with -x the first failure ends the run
@@ -104,7 +120,7 @@ def plant(dest, path, old, new, count):
     p.write_text(text.replace(old, new))
 
 
-def run_suite(dest, timeout):
+def run_suite(dest, timeout, first=None):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(dest / ".numba-cache"), CI="true",
                PYTHONPATH=str(dest))
     where = subprocess.run([sys.executable, "-c", "import sph; print(sph.__file__)"], cwd=dest,
@@ -116,9 +132,15 @@ def run_suite(dest, timeout):
                     if str(p.relative_to(dest)) not in tests
                     and p.name != "test_regression_energy.py")
     t0 = time.monotonic()
-    r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
-                        *tests], cwd=dest, env=env, capture_output=True, text=True,
-                       timeout=timeout)
+    r = None
+    if first:                         # the expected catcher alone first: minutes, not an hour
+        r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                            first], cwd=dest, env=env, capture_output=True, text=True,
+                           timeout=timeout)
+    if r is None or r.returncode == 0:
+        r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                            *tests], cwd=dest, env=env, capture_output=True, text=True,
+                           timeout=timeout)
     failed = re.findall(r"^FAILED (\S+)", r.stdout, flags=re.M)
     errors = re.findall(r"^ERROR (\S+)", r.stdout, flags=re.M)
     return (failed + errors)[:1], r.returncode, time.monotonic() - t0, r.stdout[-1500:]
@@ -137,7 +159,7 @@ def main(argv=None):
             print(f"{m[0]:30s} {m[1]:40s} {m[5]}")
         return 0
     from sph.io import atomic_write_text
-    for name, path, old, new, count, what in chosen:          # every anchor before any run
+    for name, path, old, new, count, what, _ in chosen:       # every anchor before any run
         found = (ROOT / path).read_text().count(old)
         if found != count:
             raise SystemExit(f"{name}: {path} holds its text {found} times, expected {count}: "
@@ -145,12 +167,12 @@ def main(argv=None):
     tree = committed_tree()
     lines = ["| planted bug | file | caught by | s |", "|---|---|---|---|"]
     missed = 0
-    for name, path, old, new, count, what in chosen:
+    for name, path, old, new, count, what, first in chosen:
         with tempfile.TemporaryDirectory(prefix=f"mut-{name}-") as tmp:
             dest = Path(tmp)
             scratch_copy(dest, tree)
             plant(dest, path, old, new, count)
-            caught, rc, secs, tail = run_suite(dest, args.timeout)
+            caught, rc, secs, tail = run_suite(dest, args.timeout, first)
         if rc == 0:
             missed += 1
         by = caught[0] if caught else ("**none**" if rc == 0 else f"pytest exit {rc}")
