@@ -59,9 +59,14 @@ def tables(plan, results, kinetic=None, enstrophy=None, phases=None, radius_loss
     return pd.concat(energy, ignore_index=True), pd.DataFrame(runs)
 
 
-def verdicts(plan, tmp_path, **kw):
+def verdicts(plan, tmp_path, roughness=None, **kw):
+    """roughness(run, t): the free-surface roughness curve (m) of every run, or no frames."""
     energy, runs = tables(plan, tmp_path, **kw)
-    return {c["id"]: c for c in evaluate(plan, energy, runs, pd.DataFrame(), tmp_path)}
+    surface = pd.DataFrame()
+    if roughness is not None:
+        surface = pd.concat([pd.DataFrame({"path": r.path, "time": T, "roughness": roughness(r, T)})
+                             for r in plan.runs.values()], ignore_index=True)
+    return {c["id"]: c for c in evaluate(plan, energy, runs, surface, tmp_path)}
 
 
 def test_claim1_identity(plan, tmp_path):
@@ -78,6 +83,17 @@ def test_claim2_turbulence_grows(plan, tmp_path):
     falls = lambda run, t: 1.0 - 0.5 * param(run) + 0 * t if run.scene == tunnel else 1 + 0 * t
     assert verdicts(plan, tmp_path, enstrophy=grows, radius_loss=lambda r: r)[2]["verdict"] == HOLDS
     assert verdicts(plan, tmp_path, enstrophy=falls, radius_loss=lambda r: r)[2]["verdict"] == FAILS
+
+
+def test_claim2_needs_roughness_to_grow_too(plan, tmp_path):
+    """With frames, claim 2 needs the surface roughness to rise along α and ν_t as well."""
+    grows = lambda run, t: 1.0 + param(run) + 0 * t
+    rough_grows = lambda run, t: 0.01 * (1.0 + param(run)) + 0 * t
+    rough_falls = lambda run, t: 0.01 * (1.0 - 0.5 * param(run)) + 0 * t
+    c = verdicts(plan, tmp_path, enstrophy=grows, roughness=rough_grows, radius_loss=lambda r: r)[2]
+    assert c["verdict"] == HOLDS and "roughness" in c["evidence"], c["evidence"]
+    c = verdicts(plan, tmp_path, enstrophy=grows, roughness=rough_falls, radius_loss=lambda r: r)[2]
+    assert c["verdict"] == FAILS and "roughness does not rise" in c["evidence"], c["evidence"]
 
 
 def test_claim3_equally_violent(plan, tmp_path):
