@@ -216,19 +216,14 @@ class Simulation:
             add_viscosity(st.n, st.x, st.v, st.volume, self.scene["viscosity"], st.support,
                           st.ff.start, st.ff.index, st.ff.grad, st.periodic, st.period, st.a)
 
-    def max_speed(self):
+    def max_speed(self, ahead=False):
+        """max |v| over the fluid (ahead: |v + Δt a|, Δt the last step's and a after the
+        non-pressure stage, the CFL speed as in the reference), and the fastest solid's speed."""
         st = self.st
-        speed_squared(st.n, st.v, st.speed2)
-        vmax = math.sqrt(serial_max(st.speed2, st.n))
-        if self.falling:
-            vmax = max(vmax, float(np.abs(st.v_b[:, 1]).max()))
-        return vmax
-
-    def cfl_speed(self):
-        """max |v + Δt a| over the fluid (Δt the last step's, a after the non-pressure stage, as
-        the reference implementation), and the fastest solid's speed."""
-        st = self.st
-        predicted_speed_squared(st.n, st.v, st.a, st.dt, st.speed2)
+        if ahead:
+            predicted_speed_squared(st.n, st.v, st.a, st.dt, st.speed2)
+        else:
+            speed_squared(st.n, st.v, st.speed2)
         vmax = math.sqrt(serial_max(st.speed2, st.n))
         if self.falling:
             vmax = max(vmax, float(np.abs(st.v_b[:, 1]).max()))
@@ -239,7 +234,7 @@ class Simulation:
         sc, st = self.scene, self.st
         if sc["fixed_time_step"] > 0:
             return sc["fixed_time_step"]
-        vmax = self.cfl_speed()
+        vmax = self.max_speed(ahead=True)
         if not math.isfinite(vmax):
             raise Diverged("non-finite velocity")
         dt = sc["max_time_step"]
