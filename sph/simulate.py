@@ -29,8 +29,8 @@ class State:
         self.spacing = 2 * r
         self.support = 4 * r
         self.density0 = scene["density0"]
-        self.mass = self.density0 * self.spacing ** 3
-        self.vol = self.spacing ** 3
+        self.vol = scene["fluid_volume_factor"] * self.spacing ** 3     # V = m/ρ0
+        self.mass = self.density0 * self.vol
         self.gravity = np.array(scene["gravity"])
         self.n = len(built["x"])
         cap = capacity

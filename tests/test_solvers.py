@@ -231,3 +231,16 @@ def test_cfl_time_step_is_the_stated_formula():
         st.dt = 0.01                                            # |v + Δt a| = 5·√(1 + 0.0576)
         speed = math.sqrt(3.0 ** 2 + 4.0 ** 2 + 1.2 ** 2)
         assert sim.time_step() == pytest.approx(c * 0.4 * st.spacing / speed, rel=1e-12)
+
+
+def test_fluid_volume_factor_sets_the_start_density():
+    """fluid_volume_factor f gives m = ρ0·f·d³: the bulk of a lattice starts at f·ρ0 (the
+    lattice sum of W is 1), so with the reference's f = 0.8 it is 20 % under-dense."""
+    for f in (1.0, 0.8):
+        sim = Simulation(load_scene("hydrostatic", [("fluid_volume_factor", f)]))
+        st = sim.st
+        n = st.n
+        bulk = (st.fb.start[1:n + 1] == st.fb.start[:n]) & \
+            (st.x[:n, 1] < st.x[:n, 1].max() - st.support)
+        assert bulk.sum() > 0.2 * n
+        assert np.abs(st.rho[:n][bulk] / st.density0 - f).max() <= 1e-4 * f

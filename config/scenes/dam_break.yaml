@@ -29,7 +29,11 @@ boundaries:
 scales:
   ci: {particle_radius: 0.03, end_time: 1.0}
   default: {particle_radius: 0.02}
-  benchmark: {particle_radius: 0.0106, end_time: 0.5}
-  benchmark_20k: {particle_radius: 0.0181, end_time: 0.5}
-  benchmark_300k: {particle_radius: 0.00735, end_time: 0.5}
+  # the compared runs start as the reference's do: SPlisHSPlasH gives a fluid particle the
+  # volume 0.8·d³, so its lattice starts 20 % under-dense, has no pressure at first and settles
+  # as it falls; with V = d³ (the other scales) the column starts at ρ0 and its first impacts
+  # are harder (97k: 323 steps instead of 251; the reference takes 247)
+  benchmark: {particle_radius: 0.0106, end_time: 0.5, fluid_volume_factor: 0.8}
+  benchmark_20k: {particle_radius: 0.0181, end_time: 0.5, fluid_volume_factor: 0.8}
+  benchmark_300k: {particle_radius: 0.00735, end_time: 0.5, fluid_volume_factor: 0.8}
   paper: {particle_radius: 0.0106}

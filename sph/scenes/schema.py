@@ -38,6 +38,10 @@ def scene_schema():
         "output_interval": Key("float", 0.02, "time between rows of energy.csv", "s", lo=0,
                                lo_open=True, hi=1e6),
         "density0": Key("float", 1000.0, "rest density ρ0", "kg/m³", lo=0, lo_open=True),
+        "fluid_volume_factor": Key("float", 1.0, "fluid particle volume V = factor·d³ and mass "
+                                   "m = ρ0·V (1: a cubic lattice at spacing d is at rest density; "
+                                   "SPlisHSPlasH uses 0.8, so its blocks start 20 % under-dense "
+                                   "and settle)", "", lo=0.5, hi=1.5),
         "gravity": Key("vec3", [0.0, -9.81, 0.0], "gravitational acceleration", "m/s²"),
         "viscosity": Key("float", 0.01, "kinematic viscosity ν (explicit)", "m²/s", lo=0, hi=10),
         "cfl_factor": Key("float", 0.5, "CFL factor c in Δt = c·0.4·d/max|v|", "", lo=0,
