@@ -36,8 +36,7 @@ from sph import turbulence  # noqa: E402
 from sph.io import atomic_write_text, git_commit  # noqa: E402
 from sph.schema import ConfigError  # noqa: E402
 
-PHASES = ["neighbors", "density", "factors", "divergence_solve", "non_pressure", "density_solve",
-          "integration", "diagnostics"]
+from sph.simulate import PHASES  # noqa: E402
 
 # SPlisHSPlasH 2.16 figures published in shared/BENCHMARK.md (C++, OpenMP, AVX2, float32,
 # Akinci boundary particles, this 2-core machine, best undisturbed run of several).
@@ -172,8 +171,7 @@ def table_rows(rows):
     """Rows of the printed/markdown table (our measurements)."""
     head = ["scale", "method", "thr", "n_fluid", "n_boundary", "steps", "iters dens/div",
             "loop s", "FPS/s (M)", "sim s/wall s", "peak MB", "CPU/wall", "load before→after"] + \
-           ["nbr %", "dens %", "fact %", "div %", "nonp %", "dsolve %", "integ %", "diag %",
-            "other %"]
+           [f"{p} %" for p in PHASES] + ["other %"]
     body = []
     for r in rows:
         ok = "loop_seconds" in r

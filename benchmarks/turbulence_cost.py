@@ -4,10 +4,10 @@ Two measurements on the dam break (default scale `benchmark`: r = 0.0106 m, ~97k
 particles, ~246k boundary particles):
 
 1. whole runs (`python -m sph run`, interleaved none/vc/mp, `--repeats` each, best kept):
-   per-step time = loop_seconds / steps from run.json, and the non-pressure phase per step
+   per-step time = loop_seconds / steps from run.json, and the turbulence phase per step
    from phase_seconds. The flows differ between methods, so solver iterations (and hence the
    whole step) can differ for reasons other than the model's own cost; the model's own cost
-   is the extra non-pressure time, quoted as a fraction of none's step.
+   is the extra turbulence time, quoted as a fraction of none's step.
 2. kernels in-process: after `--warm-steps` steps of none, alternate one full none step
    with one model.apply of vc and of mp on the state that step left (same particles and
    neighbour lists; v and a restored after each apply), `--kernel-repeats` times; the ratio
@@ -50,14 +50,14 @@ def whole_runs(a):
                 (tim[-1]["step"] - tim[1]["step"])
             row = {"n_fluid": meta["n_fluid"], "n_boundary": meta["n_boundary"], "steps": steps,
                    "step_ms": 1e3 * meta["loop_seconds"] / steps, "steady_step_ms": steady,
-                   "non_pressure_ms": 1e3 * meta["phase_seconds"]["non_pressure"] / steps,
+                   "turbulence_ms": 1e3 * meta["phase_seconds"]["turbulence"] / steps,
                    "phase_ms": {k: 1e3 * v / steps for k, v in meta["phase_seconds"].items()},
                    "density_iterations": meta["mean_density_iterations"],
                    "divergence_iterations": meta["mean_divergence_iterations"],
                    "command": " ".join(cmd[1:])}
             print(f"run {rep} {m:20s} {steps} steps  {row['step_ms']:.1f} ms/step "
                   f"(steady {steady:.1f})  "
-                  f"non-pressure {row['non_pressure_ms']:.2f} ms/step", file=sys.stderr,
+                  f"turbulence {row['turbulence_ms']:.2f} ms/step", file=sys.stderr,
                   flush=True)
             if m not in best or row["step_ms"] < best[m]["step_ms"]:
                 best[m] = row
@@ -127,16 +127,16 @@ def main(argv=None):
                   f"{base['n_boundary']} boundary particles), t_end = {a.end_time:g} s, "
                   f"{a.threads} thread(s), best of {a.repeats}", "",
                   "| method | steps | ms/step (loop_seconds/steps) | step / none | steady ms/step "
-                  "(timing.csv, first row excluded) | steady / none | non-pressure ms/step | "
-                  "model's extra (non-pressure − none's) / none's step | density / divergence "
+                  "(timing.csv, first row excluded) | steady / none | turbulence ms/step | "
+                  "model's extra (turbulence − none's) / none's step | density / divergence "
                   "iterations |", "|---|---|---|---|---|---|---|---|---|"]
         for m in METHODS:
             x = runs[m]
-            extra = (x["non_pressure_ms"] - base["non_pressure_ms"]) / base["step_ms"]
+            extra = (x["turbulence_ms"] - base["turbulence_ms"]) / base["step_ms"]
             lines.append(f"| {m} | {x['steps']} | {x['step_ms']:.1f} | "
                          f"{x['step_ms'] / base['step_ms']:.3f} | {x['steady_step_ms']:.1f} | "
                          f"{x['steady_step_ms'] / base['steady_step_ms']:.3f} | "
-                         f"{x['non_pressure_ms']:.2f} | "
+                         f"{x['turbulence_ms']:.2f} | "
                          f"{100 * extra:+.1f} % | {x['density_iterations']:.2f} / "
                          f"{x['divergence_iterations']:.2f} |")
         lines.append("")

@@ -1,4 +1,4 @@
-"""The time loop: one step is a short sequence of phase calls (METHODS §1 order)."""
+"""The time loop: one step is a short sequence of named phases (docs/methods.md §1)."""
 import math
 import time
 from collections import OrderedDict
@@ -15,8 +15,11 @@ from .solvers import dfsph
 from .solvers.forces import (add_viscosity, advance_position, advance_velocity, particle_volumes,
                              predicted_speed_squared, serial_max, set_gravity, speed_squared)
 
-PHASES = ["neighbors", "density", "factors", "divergence_solve", "non_pressure", "density_solve",
-          "integration", "diagnostics"]
+# The phases of one step, in order (each timed under its name; docs/methods.md §1), and the
+# output-time diagnostics, timed outside the step.
+PHASES = ["neighbors", "density", "factors", "divergence_solve", "gravity", "turbulence",
+          "viscosity", "time_step", "predict_velocity", "density_solve", "integration",
+          "diagnostics"]
 MAX_CELLS = 64_000_000
 
 
@@ -86,6 +89,7 @@ class Simulation:
         self.cells_b = CellList(len(self.st.xb))
         self.step_count = 0
         self.timers = OrderedDict((p, 0.0) for p in PHASES)
+        self.phase_list = self.phases()
         self.last = {"density_iterations": 0, "divergence_iterations": 0,
                      "density_error_avg": 0.0, "density_error_max": 0.0}
         self.iteration_sums = {"density": 0, "divergence": 0}
@@ -207,14 +211,44 @@ class Simulation:
         dfsph.compute_factors(st.n, st.vol, st.ff.start, st.ff.grad, st.fb.start,
                               st.fb.source_weight, st.fb.grad, st.factor, st.grad_sum)
 
-    def non_pressure(self):
+    def divergence_solve(self):
+        """Make the velocity divergence-free (DFSPH divergence solve, docs/methods.md §1)."""
+        sp = self.scene["solver"]
+        if sp["divergence_solve"]:
+            it, _, _ = dfsph.divergence_solve(self.st, sp)
+            self.last["divergence_iterations"] = it
+            self.iteration_sums["divergence"] += it
+
+    def gravity(self):
+        """a_i = g: the non-pressure accelerations start from gravity."""
+        set_gravity(self.st.n, self.st.gravity, self.st.a)
+
+    def turbulence(self):
+        """The turbulence method's stage (docs/methods.md §2, §3): may add to a, change v."""
+        self.model.apply(self.st)
+
+    def viscosity(self):
+        """a_i += ν ∇²v_i, the explicit standard viscosity (docs/methods.md §1)."""
         st = self.st
-        set_gravity(st.n, st.gravity, st.a)
-        self.model.apply(st)
         if self.scene["viscosity"] > 0:
             particle_volumes(st.n, st.mass, st.rho, st.volume)
             add_viscosity(st.n, st.x, st.v, st.volume, self.scene["viscosity"], st.support,
                           st.ff.start, st.ff.index, st.ff.grad, st.periodic, st.period, st.a)
+
+    def update_time_step(self):
+        """Δt of this step from the CFL condition (after the non-pressure accelerations)."""
+        self.st.dt = self.time_step()
+
+    def predict_velocity(self):
+        """v* = v + Δt a (the non-pressure accelerations)."""
+        st = self.st
+        advance_velocity(st.n, st.v, st.a, st.dt)
+
+    def density_solve(self):
+        """Correct v* so that ρ = ρ0 after the position update (DFSPH density solve)."""
+        it, avg, mx = dfsph.density_solve(self.st, self.scene["solver"])
+        self.last.update(density_iterations=it, density_error_avg=avg, density_error_max=mx)
+        self.iteration_sums["density"] += it
 
     def max_speed(self, ahead=False):
         """max |v| over the fluid (ahead: |v + Δt a|, Δt the last step's and a after the
@@ -257,6 +291,7 @@ class Simulation:
         self.update_bodies(st.time)
         self.remove_outflow()
         self.emit()
+        self.check()
 
     def remove_outflow(self):
         """Deactivate fluid particles outside the removal box (stable compaction)."""
@@ -301,27 +336,22 @@ class Simulation:
             raise Diverged(f"max speed {vmax:.4g} m/s exceeded the bound {self.speed_limit:.4g} m/s")
 
     # --- one step --------------------------------------------------------------------
+    def phases(self):
+        """(name, phase) pairs of one step, in order; the names are PHASES' first entries."""
+        return [("neighbors", self.neighbor_search), ("density", self.compute_density),
+                ("factors", self.compute_factors), ("divergence_solve", self.divergence_solve),
+                ("gravity", self.gravity), ("turbulence", self.turbulence),
+                ("viscosity", self.viscosity), ("time_step", self.update_time_step),
+                ("predict_velocity", self.predict_velocity),
+                ("density_solve", self.density_solve), ("integration", self.integrate)]
+
     def step(self):
-        st, sp, T = self.st, self.scene["solver"], self.timers
-        c = time.perf_counter
-        t0 = c(); self.neighbor_search()
-        t1 = c(); self.compute_density()
-        t2 = c(); self.compute_factors()
-        t3 = c()
-        if sp["divergence_solve"]:
-            it, _, _ = dfsph.divergence_solve(st, sp)
-            self.last["divergence_iterations"] = it
-            self.iteration_sums["divergence"] += it
-        t4 = c(); self.non_pressure(); st.dt = self.time_step()
-        t5 = c()
-        advance_velocity(st.n, st.v, st.a, st.dt)
-        it, avg, mx = dfsph.density_solve(st, sp)
-        self.last.update(density_iterations=it, density_error_avg=avg, density_error_max=mx)
-        self.iteration_sums["density"] += it
-        t6 = c(); self.integrate(); self.check()
-        t7 = c()
-        for name, a, b in zip(PHASES, (t0, t1, t2, t3, t4, t5, t6), (t1, t2, t3, t4, t5, t6, t7)):
-            T[name] += b - a
+        """One time step: every phase in order, each timed under its own name."""
+        timers, clock = self.timers, time.perf_counter
+        for name, phase in self.phase_list:
+            t0 = clock()
+            phase()
+            timers[name] += clock() - t0
         self.step_count += 1
 
     def refresh_lists(self):

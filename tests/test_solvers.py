@@ -162,7 +162,9 @@ def test_density_solve_removes_the_predicted_compression(splashing):
         from sph.solvers.forces import advance_velocity
         x = st.x[:st.n]
         st.v[:st.n] -= 2.0 * (x - x.mean(axis=0))          # a uniform compression, β = 2 /s
-        sim.non_pressure()
+        sim.gravity()
+        sim.turbulence()
+        sim.viscosity()
         advance_velocity(st.n, st.v, st.a, st.dt)
         pred = lambda: np.maximum(st.rho[:st.n] / st.density0 + st.dt * _divergence(st) - 1.0, 0.0)
         before = pred().mean()

@@ -34,7 +34,7 @@ def tables(plan, results, kinetic=None, enstrophy=None, phases=None, radius_loss
     radius_loss(r): fraction of E_kin a radius run loses by its end."""
     kinetic = kinetic or (lambda run, t: np.exp(-t))
     enstrophy = enstrophy or (lambda run, t: 1.0 + 0 * t)
-    phases = phases or (lambda run: {"phase_non_pressure_us": 1.0, "phase_density_solve_us": 9.0})
+    phases = phases or (lambda run: {"phase_turbulence_us": 1.0, "phase_density_solve_us": 9.0})
     energy, runs = [], []
     for run in plan.runs.values():
         r = dict(run.overrides).get("particle_radius", 0.1)
@@ -108,7 +108,7 @@ def test_claim6_cost(plan, tmp_path):
     """VC's phase 1.5 µs of a 9 µs rest against SSPH's 1.0 is +5.6 %: negligible (≤ 10 %);
     3.0 µs is +22 %: not."""
     def cost(vc_us):
-        return lambda run: {"phase_non_pressure_us": {"none": 1.0, "velocity_correction": vc_us,
+        return lambda run: {"phase_turbulence_us": {"none": 1.0, "velocity_correction": vc_us,
                                                       "micropolar": 3.0}[run.method],
                             "phase_density_solve_us": 9.0}
     c = verdicts(plan, tmp_path, phases=cost(1.5), radius_loss=lambda r: r)[6]

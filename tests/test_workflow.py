@@ -310,7 +310,7 @@ def _tables(plan, curves, phases=None):
         e = curves[run.method](t)
         energy.append(pd.DataFrame({"path": run.path, "time": t, "kinetic_energy": e,
                                     "enstrophy": e, "n_fluid": 1000}))
-        ph = (phases or {}).get(run.method, {"phase_non_pressure_us": 1.0,
+        ph = (phases or {}).get(run.method, {"phase_turbulence_us": 1.0,
                                               "phase_density_solve_us": 9.0})
         runs.append({"group": "study", "scene": run.scene, "method": run.method,
                      "path": run.path, "status": "completed", "particle_radius": 0.1,
@@ -344,9 +344,9 @@ def test_claims_4_5_fail_when_vc_keeps_moving(tmp_path):
     assert claims[4]["verdict"] == "does not hold"   # MP below SSPH, VC peak at t = 0
     assert claims[5]["verdict"] == "does not hold"   # VC stays in motion
     # claim 6 cost: VC's turbulence phase 1.5 µs of a 10 µs step vs SSPH's 1.0 → ~6 %
-    phases = {"none": {"phase_non_pressure_us": 1.0, "phase_density_solve_us": 9.0},
-              "velocity_correction": {"phase_non_pressure_us": 1.5, "phase_density_solve_us": 9.0},
-              "micropolar": {"phase_non_pressure_us": 3.0, "phase_density_solve_us": 9.0}}
+    phases = {"none": {"phase_turbulence_us": 1.0, "phase_density_solve_us": 9.0},
+              "velocity_correction": {"phase_turbulence_us": 1.5, "phase_density_solve_us": 9.0},
+              "micropolar": {"phase_turbulence_us": 3.0, "phase_density_solve_us": 9.0}}
     energy, runs = _tables(plan, curves, phases)
     c6 = [c for c in evaluate(plan, energy, runs, pd.DataFrame(), tmp_path) if c["id"] == 6][0]
     assert c6["verdict"] == "holds", c6["evidence"]

@@ -295,10 +295,8 @@ def claim5(data, cfg):
 
 # --- 6: cost ---------------------------------------------------------------------------------
 
-def turbulence_phase(row):
-    """The per-phase column that holds the turbulence model's time."""
-    return "phase_turbulence_us" if _finite(row.get("phase_turbulence_us")) else \
-        "phase_non_pressure_us"
+# the engine times the turbulence method's stage alone under this name (sph/simulate.py PHASES)
+TURBULENCE_PHASE = "phase_turbulence_us"
 
 
 def _finite(x):
@@ -317,11 +315,10 @@ def extra_cost(data, run):
     if base is None or base.path not in data.runs or run.path not in data.runs:
         return math.nan
     b, r = data.runs[base.path], data.runs[run.path]
-    col = turbulence_phase(r)
 
     def share(row):
         phases = [float(v) for k, v in row.items() if k.startswith("phase_") and _finite(v)]
-        p = float(row[col]) if _finite(row.get(col)) else math.nan
+        p = float(row[TURBULENCE_PHASE]) if _finite(row.get(TURBULENCE_PHASE)) else math.nan
         rest = sum(phases) - p
         return p / rest if rest > 0 else math.nan
 
@@ -337,11 +334,11 @@ def claim6(data, cfg):
             if math.isfinite(x):
                 per.setdefault(run.method, []).append((x, run))
     if "velocity_correction" not in per:
-        return [part("VC cost", NA, "no finished VC run with a none run of the same scene")]
+        return [part("VC cost", NA, "no finished VC run with a none run of the same scene "
+                                    f"(and a {TURBULENCE_PHASE} column)")]
     xs = per["velocity_correction"]
     worst = max(xs, key=lambda t: t[0])
-    phase = turbulence_phase(data.runs[worst[1].path])[len("phase_"):-len("_us")]
-    ev = (f"VC's {phase} phase adds {fmt(100 * np.median([x for x, _ in xs]))} % (median), "
+    ev = (f"VC's turbulence phase adds {fmt(100 * np.median([x for x, _ in xs]))} % (median), "
           f"{fmt(100 * worst[0])} % (worst, {worst[1].scene} {worst[1].label}) to the rest of "
           f"the step, over SSPH's share, in {len(xs)} runs (negligible: ≤ {100 * limit:g} %)")
     if "micropolar" in per:
