@@ -34,6 +34,7 @@ CLI_CASES = [
     ("unknown method", ["dam_break", "--method", "nope"]),
     ("α = 1.5", ["dam_break", "--method", "vc", "--set", "turbulence.relax_factor=1.5"]),
     ("α = -0.1", ["dam_break", "--method", "vc", "--set", "turbulence.relax_factor=-0.1"]),
+    ("VC's α given to MP", ["dam_break", "--method", "mp", "--set", "turbulence.relax_factor=0.9"]),
     ("negative ν_t", ["dam_break", "--method", "mp",
                       "--set", "turbulence.transfer_coefficient=-0.2"]),
     ("particle_radius = 0", ["dam_break", "--set", "particle_radius=0"]),

@@ -10,7 +10,7 @@ from pathlib import Path
 from sph.io import atomic_write_text
 from sph.jit import set_threads
 from sph.scenes import load_scene
-from sph.simulate import run
+from sph.runner import run
 
 
 def main():

@@ -26,7 +26,7 @@ grid:                     # per method, each turbulence key's values; the runs a
   - method: velocity_correction
     params:
       relax_factor: [0.2, 0.4, 0.6]          # α, eq. 7
-      profile: [free_vortex]                # eq. 10 profile (METHODS.md §3, ambiguity A)
+      profile: [free_vortex]                # eq. 10 profile (docs/methods.md §3, ambiguity A)
   - method: micropolar
     params:
       transfer_coefficient: [0.2, 0.4, 0.6]  # ν_t (ζ and Θ⁻¹ at the scene's defaults)

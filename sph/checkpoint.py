@@ -27,12 +27,9 @@ def scene_fingerprint(scene):
 def save(path, sim, record):
     """Write sim's state and the run record (a dict of JSON values) to path atomically."""
     st, n = sim.st, sim.st.n
-    arrays = {"x": st.x[:n], "v": st.v[:n], "warm_div": st.warm_div[:n],
-              "warm_density": st.warm_density[:n]}
+    arrays = {key: a[:n] for key, _, a in sim.persistent_fields()}   # sph/fields.py
     if sim.falling:                                   # moving solids; static ones are rebuilt
         arrays.update(xb=st.xb, v_b=st.v_b)
-    for k, a in sim.model.state_arrays().items():
-        arrays["model_" + k] = a[:n]
     meta = {
         "format": FORMAT,
         "scene": scene_fingerprint(sim.scene),
@@ -87,13 +84,11 @@ def restore(sim, meta, arrays):
     st = sim.st
     n = meta["n"]
     st.n = n
-    for k in ("x", "v", "warm_div", "warm_density"):
-        getattr(st, k)[:n] = arrays[k]
+    for key, _, a in sim.persistent_fields():
+        a[:n] = arrays[key]
     if "xb" in arrays:
         st.xb[:] = arrays["xb"]
         st.v_b[:] = arrays["v_b"]
-    for k, a in sim.model.state_arrays().items():
-        a[:n] = arrays["model_" + k]
     st.time, st.dt = meta["time"], meta["dt"]
     sim.step_count, sim.n_emitted, sim.n_removed = (meta["step_count"], meta["n_emitted"],
                                                     meta["n_removed"])

@@ -102,7 +102,7 @@ def run_command(args, argv):
                           "allowed: seconds ≥ 0")
     from .progress import Progress
     from .runner import run_to_dir
-    from .simulate import Interrupted
+    from .runner import Interrupted
     progress = None if args.quiet else Progress(scene["end_time"], interval=args.progress_every)
     try:
         run_to_dir(scene, out, threads=args.threads, progress=progress,

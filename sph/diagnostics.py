@@ -1,4 +1,4 @@
-"""Per-particle energies and their serial sums (METHODS §4)."""
+"""Per-particle energies and their serial sums (docs/methods.md §4)."""
 import numpy as np
 
 from .jit import njit, pnjit, prange

@@ -1,4 +1,4 @@
-"""Cubic spline kernel on full support h (Monaghan; normalisation as in METHODS §1)."""
+"""Cubic spline kernel on full support h (Monaghan; normalisation: docs/methods.md §1)."""
 import math
 
 from .jit import inline_njit, njit

@@ -1,5 +1,6 @@
-"""Run a validated scene into a directory: energy.csv, timing.csv, run.json (all atomic),
-with a checkpoint in the directory while the run is under way."""
+"""The run loop: step a validated scene to its end time (rows at output times, frames,
+checkpoints, stop signals), and write it into a directory: energy.csv, timing.csv, run.json
+(all atomic), with a checkpoint in the directory while the run is under way."""
 import signal
 import sys
 import threading
@@ -12,6 +13,113 @@ from . import io
 from .jit import set_threads
 
 DEFAULT_CHECKPOINT_MINUTES = 5.0
+
+
+class Interrupted(Exception):
+    """A stop was requested (SIGTERM/SIGINT); the state at the end of a step was checkpointed."""
+
+
+def run(scene, progress=None, frame_dir=None, checkpoint=None, every=None, resume=False,
+        stop_requested=None):
+    """Run a validated scene to its end time. Returns (rows, timing_rows, summary, sim).
+
+    frame_dir: with frames.fps > 0, write frame_dir/frames/*.vtp and frames.json.
+    progress: a sph.progress.Progress, or None for silence.
+    checkpoint: path of the checkpoint file; one is written every `every` wall seconds
+    (None: never on a timer) and when stop_requested() turns true, which raises Interrupted.
+    resume: continue from the checkpoint when the file exists.
+    """
+    from .guards import Diverged
+    from .simulate import Simulation
+    wall0 = time.perf_counter()
+    sim = Simulation(scene)
+    frames = None
+    if frame_dir is not None and scene["frames"]["fps"] > 0:
+        from .frames import FrameWriter
+        frames = FrameWriter(frame_dir, scene["frames"]["fps"])
+    interval = scene["output_interval"]
+    end = scene["end_time"]
+    if resume and checkpoint is not None and checkpoint.exists():
+        rec = ckpt.restore(sim, *ckpt.load(checkpoint, scene))
+        if frames is not None:
+            frames.restore(rec["frames"])
+        rec["resumed"] = rec.get("resumed", 0) + 1
+    else:
+        if frames is not None:
+            frames.write(sim)
+        rec = {"rows": [sim.row()], "timing": [{"time": 0.0, "step": 0, "wall_time": 0.0}],
+               "next_out": interval, "fluid_steps": 0, "loop_seconds": 0.0, "wall_seconds": 0.0,
+               "setup_seconds": time.perf_counter() - wall0, "resumed": 0}
+        rec["timing"][0]["wall_time"] = rec["setup_seconds"]
+    status, reason = "completed", ""
+    wall_before, loop_before = rec["wall_seconds"], rec["loop_seconds"]
+    loop0 = last_ckpt = time.perf_counter()
+
+    def elapsed():
+        return wall_before + time.perf_counter() - wall0
+
+    def save():
+        rec["loop_seconds"] = loop_before + time.perf_counter() - loop0
+        rec["wall_seconds"] = elapsed()
+        if frames is not None:
+            rec["frames"] = frames.state()
+        ckpt.save(checkpoint, sim, rec)
+
+    try:
+        while sim.st.time < end - 1e-12 * max(end, 1.0):
+            rec["fluid_steps"] += sim.st.n
+            sim.step()
+            if sim.st.time >= rec["next_out"] - 1e-9 * interval:
+                rec["rows"].append(sim.row())
+                rec["timing"].append({"time": sim.st.time, "step": sim.step_count,
+                                      "wall_time": elapsed()})
+                while rec["next_out"] <= sim.st.time + 1e-9 * interval:
+                    rec["next_out"] += interval
+            if frames is not None and frames.due(sim.st.time):
+                frames.write(sim)
+            if progress is not None:
+                progress.update(sim.st.time, sim.step_count, sim.st.n)
+            if checkpoint is not None:
+                if stop_requested is not None and stop_requested():
+                    save()
+                    raise Interrupted(f"stopped at t={sim.st.time:.6g} s, step {sim.step_count}; "
+                                      f"checkpoint {checkpoint}")
+                if every is not None and time.perf_counter() - last_ckpt >= every:
+                    save()
+                    last_ckpt = time.perf_counter()
+    except Diverged as e:
+        status, reason = "diverged", str(e)
+        try:             # the state it stopped in, unless the last output already shows it
+            if frames is not None and not (frames.index and frames.index[-1]["time"] == sim.st.time):
+                frames.write(sim)
+            if rec["rows"][-1]["time"] != sim.st.time:
+                rec["rows"].append(sim.row())
+                rec["timing"].append({"time": sim.st.time, "step": sim.step_count,
+                                      "wall_time": elapsed()})
+        except Exception:  # state too broken for diagnostics: keep the curve so far
+            pass
+    if progress is not None:
+        progress.update(sim.st.time, sim.step_count, sim.st.n, force=True)
+        progress.close()
+    loop = loop_before + time.perf_counter() - loop0
+    summary = {
+        "status": status,
+        "reason": reason,
+        "end_time_reached": sim.st.time,
+        "steps": sim.step_count,
+        "n_fluid": sim.st.n,
+        "n_boundary": len(sim.st.xb),
+        "resumed": rec["resumed"],
+        "setup_seconds": rec["setup_seconds"],
+        "loop_seconds": loop,
+        "fluid_particle_steps_per_second": rec["fluid_steps"] / loop if loop > 0 else 0.0,
+        "simulated_seconds_per_wall_second": sim.st.time / loop if loop > 0 else 0.0,
+        "phase_seconds": dict(sim.timers),
+        "mean_density_iterations": sim.iteration_sums["density"] / max(sim.step_count, 1),
+        "mean_divergence_iterations": sim.iteration_sums["divergence"] / max(sim.step_count, 1),
+        "speed_limit": sim.speed_limit,
+    }
+    return rec["rows"], rec["timing"], summary, sim
 
 
 @contextmanager
@@ -43,9 +151,8 @@ def run_to_dir(scene, out, threads=None, progress=None, command=None, resume=Fal
 
     A checkpoint (out/checkpoint.npz) is written every checkpoint_minutes of wall time
     (None: only on SIGTERM/SIGINT) and removed once the outputs are written; with resume the
-    run continues from it. A stop signal raises sph.simulate.Interrupted after the checkpoint.
+    run continues from it. A stop signal raises Interrupted after the checkpoint.
     """
-    from .simulate import run
     nthreads = set_threads(threads)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -5,9 +5,12 @@ from collections import OrderedDict
 
 import numpy as np
 
-from . import diagnostics, turbulence
+from . import diagnostics, fields, guards, turbulence
+from .boundary.motion import FallingSolids
+from .boundary.openings import emit, remove_outflow
+from .guards import Diverged
 from .kernels import cubic_w
-from .neighbors import CellList, Grid, NeighborList, bounding_box, inside_box, permute_rows
+from .neighbors import CellList, Grid, NeighborList, bounding_box, permute_rows
 from .scenes import build_scene
 from .scenes.build import WALL_GAP
 from .scenes.emitter import Emitter, kinematic_inflow
@@ -38,18 +41,11 @@ class State:
         self.n = len(built["x"])
         cap = capacity
         self.capacity = cap
-        z3 = lambda: np.zeros((cap, 3))
-        z1 = lambda: np.zeros(cap)
-        self.x, self.v, self.a, self.dv, self.curl = z3(), z3(), z3(), z3(), z3()
-        self.grad_sum = z3()                # G_i = Σ_F V_j ∇W_ij + Σ_B V_b ∇W_ib
+        for f in fields.FLUID_FIELDS:       # sph/fields.py: every per-particle array
+            setattr(self, f.name, f.allocate(cap))
         self.x[:self.n] = built["x"]
         self.v[:self.n] = built["v"]
-        self.rho, self.factor, self.div, self.source, self.error, self.k = (z1() for _ in range(6))
-        self.warm_div, self.warm_density = z1(), z1()   # last κ_v·Δt, κ·Δt²: warm starts
-        self.speed2 = z1()
-        self.volume = z1()                  # V_i = m/ρ_i (viscosity)
-        self.tmp = np.zeros((4, cap))
-        self.n_neighbors = np.zeros(cap, dtype=np.int64)
+        self.tmp = np.zeros((4, cap))       # scratch rows (sorting, outflow)
         self.xb = built["xb"]
         self.x0_b = self.xb.copy()
         self.v_b = np.zeros_like(self.xb)
@@ -65,10 +61,6 @@ class State:
         self.period = np.where(self.periodic, np.array(per["max"]) - self.period_lo, 0.0)
 
 
-class Diverged(Exception):
-    """The run left the physical range; carries the reason."""
-
-
 class Simulation:
     def __init__(self, scene):
         self.scene = scene
@@ -80,9 +72,8 @@ class Simulation:
         rb = scene["removal_box"]
         self.removal = (np.array(rb["min"]), np.array(rb["max"])) if rb["enabled"] else None
         self.model = turbulence.create(scene["turbulence"], self.st.capacity)
-        self.falling = [(n, b) for n, b in enumerate(scene["boundaries"])
-                        if b.get("motion") == "fall"]
-        self.falling_sel = [np.flatnonzero(self.st.body == n) for n, _ in self.falling]
+        self.falling = FallingSolids(scene["boundaries"], self.st.body, self.st.spacing,
+                                     self.st.gravity, 2 * WALL_GAP)
         self.grid = None
         self.grid_bounds = None
         self.cells_f = CellList(self.st.capacity)
@@ -95,52 +86,14 @@ class Simulation:
         self.iteration_sums = {"density": 0, "divergence": 0}
         self.n_emitted = 0
         self.n_removed = 0
-        self.update_bodies(0.0)
-        self.emit()
-        self.speed_limit = scene["speed_limit"] or 10.0 * self.reference_speed()
-        self.domain = self.fluid_domain()
+        self.falling.update(self.st, 0.0)
+        emit(self)
+        self.speed_limit = scene["speed_limit"] or 10.0 * guards.reference_speed(self.st,
+                                                                                self.emitter)
+        self.domain = guards.fluid_domain(self.st, self.removal)
         self.neighbor_search()
         self.compute_density()
         self.st.dt = self.time_step()
-
-    # --- scene quantities -------------------------------------------------------------
-    def reference_speed(self):
-        """v_ref = max(√(2|g|H), max initial speed, fastest solid's impact speed)."""
-        st = self.st
-        pts = np.concatenate([st.x[:st.n], st.xb]) if len(st.xb) else st.x[:st.n]
-        g = float(np.linalg.norm(st.gravity))
-        H = float(np.ptp(pts[:, 1])) if len(pts) else 0.0
-        v0 = float(np.sqrt((st.v[:st.n] ** 2).sum(axis=1).max())) if st.n else 0.0
-        u = self.emitter.speed if self.emitter else 0.0
-        return max(math.sqrt(2 * g * H), v0, u, 1e-3)
-
-    def fluid_domain(self):
-        """Where fluid may be without a removal box: the solids' bounding box grown by two
-        supports, open upwards (against gravity) and along periodic axes; None = anywhere."""
-        st = self.st
-        if self.removal is not None or not len(st.xb):
-            return None
-        lo = st.xb.min(axis=0) - 2 * st.support
-        hi = st.xb.max(axis=0) + 2 * st.support
-        up = int(np.argmax(-st.gravity)) if np.any(st.gravity) else -1
-        if up >= 0:
-            hi[up] = np.inf
-        lo[st.periodic] = -np.inf
-        hi[st.periodic] = np.inf
-        return lo, hi
-
-    def update_bodies(self, t):
-        """Kinematic solids: y(t) = y0 − ½gt², v = −gt, until the bottom is 2 d above the floor
-        (room for one layer of water at rest density, which a sampled solid cannot expel),
-        then at rest."""
-        st = self.st
-        g = -st.gravity[1]
-        for (n, b), sel in zip(self.falling, self.falling_sel):
-            drop = max(b["min"][1] - (b["floor"] + 2 * WALL_GAP * st.spacing), 0.0)
-            t_stop = math.sqrt(2 * drop / g) if g > 0 else math.inf
-            tt = min(t, t_stop)
-            st.xb[sel, 1] = st.x0_b[sel, 1] - 0.5 * g * tt * tt
-            st.v_b[sel, 1] = -g * t if t < t_stop else 0.0
 
     # --- phases ----------------------------------------------------------------------
     def neighbor_search(self):
@@ -149,11 +102,7 @@ class Simulation:
         lo = np.full(3, np.inf)
         hi = np.full(3, -np.inf)
         bounding_box(st.x, st.n, lo, hi)
-        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
-            raise Diverged("non-finite particle position")
-        if self.domain is not None and (np.any(lo < self.domain[0]) or np.any(hi > self.domain[1])):
-            raise Diverged(f"fluid left the domain bounded by the solids (fluid spans "
-                           f"{np.round(lo, 3).tolist()}–{np.round(hi, 3).tolist()} m)")
+        guards.check_positions(lo, hi, self.domain)
         moving = bool(self.falling)
         g = self.grid
         if g is None or np.any(lo < g.origin) or np.any(hi >= g.origin + g.cell * g.dims):
@@ -163,9 +112,7 @@ class Simulation:
             margin = 4 * h
             blo -= margin
             bhi += margin
-            if np.prod(np.maximum((bhi - blo) / h, 1.0)) > MAX_CELLS:
-                raise Diverged("particles left the domain (grid would exceed "
-                               f"{MAX_CELLS} cells)")
+            guards.check_grid(blo, bhi, h, MAX_CELLS)
             blo = np.where(st.periodic, st.period_lo, blo)
             self.grid_bounds = (blo, bhi)        # checkpointed: the layout fixes the cell order
             self.grid = Grid(blo, bhi, h, st.periodic, st.period)
@@ -190,15 +137,25 @@ class Simulation:
         self.permute_fluid(self.cells_f.cell_particles, n)
         self.cells_f.mark_sorted(n)
 
-    def permute_fluid(self, order, m):
-        """Every per-particle array (method state included): new i <- old order[i], i < m."""
+    def persistent_fields(self):
+        """[(checkpoint key, field, array)] of every persistent per-particle field: the
+        engine's (sph/fields.py), then the method's (key prefixed model_)."""
         st = self.st
-        for a in (st.x, st.v):
-            permute_rows(a, order, m, st.dv)
-        col = st.tmp[0].reshape(-1, 1)
-        for a in (st.warm_div, st.warm_density):
-            permute_rows(a.reshape(-1, 1), order, m, col)
-        self.model.permute(order, m)
+        out = [(f.name, f, getattr(st, f.name)) for f in fields.FLUID_FIELDS if f.persistent]
+        out += [("model_" + f.name, f, getattr(self.model, f.name))
+                for f in self.model.FIELDS if f.persistent]
+        return out
+
+    def permute_fluid(self, order, m):
+        """Every persistent per-particle array: new i <- old order[i], i < m."""
+        st = self.st
+        for _, f, a in self.persistent_fields():
+            if f.columns == 1:
+                permute_rows(a.reshape(-1, 1), order, m, st.tmp[0].reshape(-1, 1))
+            elif f.columns == 3:
+                permute_rows(a, order, m, st.dv)
+            else:
+                permute_rows(a, order, m, np.empty_like(a))
 
     def compute_density(self):
         st = self.st
@@ -260,7 +217,7 @@ class Simulation:
             speed_squared(st.n, st.v, st.speed2)
         vmax = math.sqrt(serial_max(st.speed2, st.n))
         if self.falling:
-            vmax = max(vmax, float(np.abs(st.v_b[:, 1]).max()))
+            vmax = max(vmax, self.falling.max_speed(st))
         return vmax
 
     def time_step(self):
@@ -269,16 +226,13 @@ class Simulation:
         if sc["fixed_time_step"] > 0:
             return sc["fixed_time_step"]
         vmax = self.max_speed(ahead=True)
-        if not math.isfinite(vmax):
-            raise Diverged("non-finite velocity")
+        guards.check_speed(vmax, math.inf)
         dt = sc["max_time_step"]
         if vmax > 0:
             dt = min(dt, sc["cfl_factor"] * 0.4 * st.spacing / vmax)
         if sc["viscosity"] > 0:
             dt = min(dt, 0.125 * st.spacing ** 2 / sc["viscosity"])
-        if dt < sc["min_time_step"]:
-            raise Diverged(f"time step {dt:.3g} s fell below min_time_step "
-                           f"{sc['min_time_step']:.3g} s (max speed {vmax:.3g} m/s)")
+        guards.check_time_step(dt, vmax, sc["min_time_step"])
         return dt
 
     def integrate(self):
@@ -288,52 +242,10 @@ class Simulation:
             kinematic_inflow(st.n, st.x, st.v, st.warm_div, st.warm_density, e.origin, e.hi, e.speed)
         advance_position(st.n, st.x, st.v, st.dt, st.periodic, st.period_lo, st.period)
         st.time += st.dt
-        self.update_bodies(st.time)
-        self.remove_outflow()
-        self.emit()
-        self.check()
-
-    def remove_outflow(self):
-        """Deactivate fluid particles outside the removal box (stable compaction)."""
-        if self.removal is None:
-            return
-        st = self.st
-        keep = self.cells_f.cell_id            # scratch: free between neighbour searches
-        m = inside_box(st.x, st.n, self.removal[0], self.removal[1], keep)
-        if m == st.n:
-            return
-        self.permute_fluid(keep, m)
-        self.n_removed += st.n - m
-        st.n = m
-        self.lists_current = False
-
-    def emit(self):
-        """Append the layers due by now, moved on by the time since their emission."""
-        if self.emitter is None:
-            return
-        st, e = self.st, self.emitter
-        for t_k in e.due(st.time):
-            lo, k = st.n, len(e.layer)
-            if lo + k > st.capacity:
-                raise Diverged(f"emitter capacity {st.capacity} exceeded")
-            st.x[lo:lo + k] = e.layer
-            st.x[lo:lo + k, 0] += e.speed * (st.time - t_k)
-            st.v[lo:lo + k] = 0.0
-            st.v[lo:lo + k, 0] = e.speed
-            st.warm_div[lo:lo + k] = 0.0
-            st.warm_density[lo:lo + k] = 0.0
-            self.model.reset(lo, lo + k)
-            st.n += k
-            self.n_emitted += k
-            self.lists_current = False
-
-    def check(self):
-        """Divergence guard: NaN/inf or a speed above the scene's bound stops the run."""
-        vmax = self.max_speed()
-        if not math.isfinite(vmax):
-            raise Diverged("non-finite velocity")
-        if vmax > self.speed_limit:
-            raise Diverged(f"max speed {vmax:.4g} m/s exceeded the bound {self.speed_limit:.4g} m/s")
+        self.falling.update(st, st.time)
+        remove_outflow(self)
+        emit(self)
+        guards.check_speed(self.max_speed(), self.speed_limit)
 
     # --- one step --------------------------------------------------------------------
     def phases(self):
@@ -372,109 +284,3 @@ class Simulation:
         row.update(e)
         row.update(self.last)
         return row
-
-
-class Interrupted(Exception):
-    """A stop was requested (SIGTERM/SIGINT); the state at the end of a step was checkpointed."""
-
-
-def run(scene, progress=None, frame_dir=None, checkpoint=None, every=None, resume=False,
-        stop_requested=None):
-    """Run a validated scene to its end time. Returns (rows, timing_rows, summary, sim).
-
-    frame_dir: with frames.fps > 0, write frame_dir/frames/*.vtp and frames.json.
-    progress: a sph.progress.Progress, or None for silence.
-    checkpoint: path of the checkpoint file; one is written every `every` wall seconds
-    (None: never on a timer) and when stop_requested() turns true, which raises Interrupted.
-    resume: continue from the checkpoint when the file exists.
-    """
-    from . import checkpoint as ckpt
-    wall0 = time.perf_counter()
-    sim = Simulation(scene)
-    frames = None
-    if frame_dir is not None and scene["frames"]["fps"] > 0:
-        from .frames import FrameWriter
-        frames = FrameWriter(frame_dir, scene["frames"]["fps"])
-    interval = scene["output_interval"]
-    end = scene["end_time"]
-    if resume and checkpoint is not None and checkpoint.exists():
-        rec = ckpt.restore(sim, *ckpt.load(checkpoint, scene))
-        if frames is not None:
-            frames.restore(rec["frames"])
-        rec["resumed"] = rec.get("resumed", 0) + 1
-    else:
-        if frames is not None:
-            frames.write(sim)
-        rec = {"rows": [sim.row()], "timing": [{"time": 0.0, "step": 0, "wall_time": 0.0}],
-               "next_out": interval, "fluid_steps": 0, "loop_seconds": 0.0, "wall_seconds": 0.0,
-               "setup_seconds": time.perf_counter() - wall0, "resumed": 0}
-        rec["timing"][0]["wall_time"] = rec["setup_seconds"]
-    status, reason = "completed", ""
-    wall_before, loop_before = rec["wall_seconds"], rec["loop_seconds"]
-    loop0 = last_ckpt = time.perf_counter()
-
-    def elapsed():
-        return wall_before + time.perf_counter() - wall0
-
-    def save():
-        rec["loop_seconds"] = loop_before + time.perf_counter() - loop0
-        rec["wall_seconds"] = elapsed()
-        if frames is not None:
-            rec["frames"] = frames.state()
-        ckpt.save(checkpoint, sim, rec)
-
-    try:
-        while sim.st.time < end - 1e-12 * max(end, 1.0):
-            rec["fluid_steps"] += sim.st.n
-            sim.step()
-            if sim.st.time >= rec["next_out"] - 1e-9 * interval:
-                rec["rows"].append(sim.row())
-                rec["timing"].append({"time": sim.st.time, "step": sim.step_count,
-                                      "wall_time": elapsed()})
-                while rec["next_out"] <= sim.st.time + 1e-9 * interval:
-                    rec["next_out"] += interval
-            if frames is not None and frames.due(sim.st.time):
-                frames.write(sim)
-            if progress is not None:
-                progress.update(sim.st.time, sim.step_count, sim.st.n)
-            if checkpoint is not None:
-                if stop_requested is not None and stop_requested():
-                    save()
-                    raise Interrupted(f"stopped at t={sim.st.time:.6g} s, step {sim.step_count}; "
-                                      f"checkpoint {checkpoint}")
-                if every is not None and time.perf_counter() - last_ckpt >= every:
-                    save()
-                    last_ckpt = time.perf_counter()
-    except Diverged as e:
-        status, reason = "diverged", str(e)
-        try:             # the state it stopped in, unless the last output already shows it
-            if frames is not None and not (frames.index and frames.index[-1]["time"] == sim.st.time):
-                frames.write(sim)
-            if rec["rows"][-1]["time"] != sim.st.time:
-                rec["rows"].append(sim.row())
-                rec["timing"].append({"time": sim.st.time, "step": sim.step_count,
-                                      "wall_time": elapsed()})
-        except Exception:  # state too broken for diagnostics: keep the curve so far
-            pass
-    if progress is not None:
-        progress.update(sim.st.time, sim.step_count, sim.st.n, force=True)
-        progress.close()
-    loop = loop_before + time.perf_counter() - loop0
-    summary = {
-        "status": status,
-        "reason": reason,
-        "end_time_reached": sim.st.time,
-        "steps": sim.step_count,
-        "n_fluid": sim.st.n,
-        "n_boundary": len(sim.st.xb),
-        "resumed": rec["resumed"],
-        "setup_seconds": rec["setup_seconds"],
-        "loop_seconds": loop,
-        "fluid_particle_steps_per_second": rec["fluid_steps"] / loop if loop > 0 else 0.0,
-        "simulated_seconds_per_wall_second": sim.st.time / loop if loop > 0 else 0.0,
-        "phase_seconds": dict(sim.timers),
-        "mean_density_iterations": sim.iteration_sums["density"] / max(sim.step_count, 1),
-        "mean_divergence_iterations": sim.iteration_sums["divergence"] / max(sim.step_count, 1),
-        "speed_limit": sim.speed_limit,
-    }
-    return rec["rows"], rec["timing"], summary, sim

@@ -164,7 +164,7 @@ def test_pipeline_job_resumes_from_its_checkpoint(tmp_path):
     """A simulation job killed midway (here: stopped after 40 steps, its checkpoint in
     .partial/) continues from the checkpoint on the rerun, and writes the same curve."""
     from sph.jit import set_threads
-    from sph.simulate import Interrupted, run
+    from sph.runner import Interrupted, run
     from sph.study.plan import Run, load_run_scene
     from sph.study.simulate import run_job
     job = Run("study", "dam_break", "velocity_correction", {"relax_factor": 0.5},
@@ -190,7 +190,7 @@ def test_checkpoint_of_other_engine_sources_is_refused(tmp_path, monkeypatch):
     from sph import checkpoint
     from sph.scenes import load_scene
     from sph.schema import ConfigError
-    from sph.simulate import Interrupted, run
+    from sph.runner import Interrupted, run
     scene = load_scene("dam_break", [("scale", "ci"), ("end_time", 0.1)])
     path = tmp_path / "checkpoint.npz"
     calls = iter(range(10 ** 6))
@@ -201,3 +201,51 @@ def test_checkpoint_of_other_engine_sources_is_refused(tmp_path, monkeypatch):
     assert not checkpoint.matches(path, scene)
     with pytest.raises(ConfigError, match="other engine sources"):
         checkpoint.load(path, scene)
+
+
+def test_a_field_added_to_the_registry_alone_is_sorted_emitted_and_checkpointed(tmp_path,
+                                                                               monkeypatch):
+    """One line in sph/fields.py (here patched in) and nothing else: a persistent field
+    follows its particles through sorting, outflow and emission, and a checkpoint/resume
+    continues the run bit for bit (fields and energies)."""
+    from sph import checkpoint as ckpt
+    from sph import fields
+    from sph.scenes import load_scene
+    from sph.simulate import Simulation
+    monkeypatch.setattr(fields, "FLUID_FIELDS", fields.FLUID_FIELDS + [
+        fields.Field("tag", persistent=True, emitted=-1.0),
+        fields.Field("x_start", 3, persistent=True, emitted=np.nan),
+        fields.Field("x_before", 3, persistent=True, emitted=np.nan)])
+    scene = load_scene("hemisphere_tunnel", [("scale", "ci"), ("end_time", 2.0)], method="vc")
+    sim = Simulation(scene)
+    st, n0 = sim.st, sim.st.n
+    st.tag[:n0] = np.arange(n0)
+    st.x_start[:n0] = st.x[:n0]
+    x0 = st.x[:n0].copy()
+    st.x_before[:n0] = st.x[:n0]
+    while sim.n_removed == 0:             # past the first outflow removal (ci: t ≈ 1.3 s)
+        sim.step()
+        assert sim.st.time < 1.8
+        moved = np.linalg.norm(st.x[:st.n] - st.x_before[:st.n], axis=1)   # this step's path
+        known = np.isfinite(moved)
+        assert moved[known].max() <= 1.0001 * st.dt * sim.max_speed() + 1e-12
+        st.x_before[:st.n] = st.x[:st.n]
+    path = tmp_path / ckpt.NAME
+    ckpt.save(path, sim, {})
+    again = Simulation(scene)
+    ckpt.restore(again, *ckpt.load(path, scene))
+    for _ in range(15):
+        sim.step()
+        again.step()
+    for name in ("x", "v", "tag", "x_start"):
+        a, b = getattr(sim.st, name)[:sim.st.n], getattr(again.st, name)[:again.st.n]
+        assert a.tobytes() == b.tobytes(), name
+    assert sim.row() == again.row()
+    tag = st.tag[:st.n]
+    old = tag >= 0
+    assert sim.n_emitted > 0 and (~old).sum() > 0 and sim.n_removed > 0
+    assert len(np.unique(tag[old])) == old.sum()                     # no row duplicated
+    assert np.array_equal(st.x_start[:st.n][old], x0[tag[old].astype(int)])   # moved together
+    assert np.all(np.isnan(st.x_start[:st.n][~old]))                  # emitted: its own value
+    travelled = np.linalg.norm(st.x[:st.n][old] - st.x_start[:st.n][old], axis=1)
+    assert travelled.max() <= sim.max_speed() * 10 + 1.0 * st.time * scene["emitter"]["speed"]

@@ -6,6 +6,9 @@ import pytest
 BAD = [
     (["run", "no_such_scene"], "unknown scene"),
     (["run", "dam_break", "--method", "nope"], "turbulence.method"),
+    (["run", "dam_break", "--method", "mp", "--set", "turbulence.relax_factor=0.9"],
+     "turbulence.relax_factor: a parameter of velocity_correction, not of the chosen method "
+     "micropolar"),
     (["run", "dam_break", "--set", "particle_radius=0"], "particle_radius"),
     (["run", "dam_break", "--set", "particle_radius=-0.1"], "particle_radius"),
     (["run", "dam_break", "--set", "end_time=0"], "end_time"),

@@ -1,4 +1,4 @@
-"""The energy columns of energy.csv against hand-computed values (METHODS §4)."""
+"""The energy columns of energy.csv against hand-computed values (docs/methods.md §4)."""
 import numpy as np
 
 from sph import diagnostics

@@ -1,4 +1,4 @@
-"""Cubic spline kernel: normalisation, lattice sums, gradient (METHODS §1)."""
+"""Cubic spline kernel: normalisation, lattice sums, gradient (docs/methods.md §1)."""
 import math
 
 import numpy as np

@@ -8,7 +8,9 @@ import pytest
 
 from sph.scenes import load_scene
 from sph.scenes.build import WALL_GAP
-from sph.simulate import Simulation, run
+from sph.runner import run
+from sph.boundary.openings import emit
+from sph.simulate import Simulation
 
 
 def test_emitter_rate_and_spacing():
@@ -92,14 +94,14 @@ def test_block_positions_follow_free_fall_to_1e_9():
     t_stop = math.sqrt(2 * (b["min"][1] - b["floor"] - 2 * WALL_GAP * st.spacing) / 9.81)
     checked = 0
     while st.time < t_stop:
-        sim.update_bodies(st.time)
+        sim.falling.update(st, st.time)
         expect = y0 - 0.5 * 9.81 * st.time ** 2
         assert np.max(np.abs(st.xb[sel, 1] - expect)) <= 1e-9
         assert np.allclose(st.v_b[sel, 1], -9.81 * st.time, rtol=0, atol=1e-12)
         st.time += 0.01
         checked += 1
     assert checked > 50
-    sim.update_bodies(t_stop + 0.5)
+    sim.falling.update(st, t_stop + 0.5)
     assert np.all(st.v_b[sel] == 0.0)
 
 
@@ -134,7 +136,7 @@ def test_emitted_layers_start_at_the_inflow_speed():
     st, e = sim.st, sim.emitter
     n0 = st.n
     st.time += 3.5 * st.spacing / e.speed                  # three layers are due
-    sim.emit()
+    emit(sim)
     new = slice(n0, st.n)
     assert st.n - n0 == 3 * len(e.layer)
     np.testing.assert_array_equal(st.v[new], np.tile([e.speed, 0.0, 0.0], (st.n - n0, 1)))

@@ -34,17 +34,37 @@ def test_random_overrides_validate_or_raise_config_error(overrides):
     assert scene["particle_radius"] > 0 and scene["end_time"] > 0   # accepted means valid
 
 
-@pytest.mark.parametrize("key,value,needle", [
-    ("turbulence.relax_factor", 1.2, "[0.0, 1.0]"),
-    ("turbulence.transfer_coefficient", -0.1, "turbulence.transfer_coefficient"),
-    ("turbulence.profile", "spiral", "free_vortex"),
-    ("output_interval", 0, "output_interval"),
-    ("particle_radius", "big", "particle_radius"),
+@pytest.mark.parametrize("key,value,needle,method", [
+    ("turbulence.relax_factor", 1.2, "[0.0, 1.0]", "vc"),
+    ("turbulence.transfer_coefficient", -0.1, "turbulence.transfer_coefficient", "mp"),
+    ("turbulence.profile", "spiral", "free_vortex", "velocity_correction"),
+    ("output_interval", 0, "output_interval", None),
+    ("particle_radius", "big", "particle_radius", None),
 ])
-def test_message_names_key_value_and_range(key, value, needle):
+def test_message_names_key_value_and_range(key, value, needle, method):
     with pytest.raises(ConfigError) as e:
-        load_scene(copy.deepcopy(BASE), [(key, value)])
+        load_scene(copy.deepcopy(BASE), [(key, value)], method=method)
     assert key.split(".")[-1] in str(e.value) and needle in str(e.value)
+
+
+@pytest.mark.parametrize("method,key,owner", [
+    ("mp", "relax_factor", "velocity_correction"),
+    ("none", "profile", "velocity_correction"),
+    ("vc", "transfer_coefficient", "micropolar"),
+])
+def test_a_key_of_another_method_is_an_error_naming_both(method, key, owner):
+    with pytest.raises(ConfigError) as e:
+        load_scene(copy.deepcopy(BASE), [(f"turbulence.{key}", 0.1)], method=method)
+    msg = str(e.value)
+    chosen = {"mp": "micropolar", "vc": "velocity_correction"}.get(method, method)
+    assert f"turbulence.{key}" in msg and owner in msg and chosen in msg and "\n" not in msg
+
+
+def test_a_scene_keeps_only_its_methods_parameters():
+    from sph import turbulence
+    for method, cls in turbulence.REGISTRY.items():
+        table = load_scene(copy.deepcopy(BASE), method=method)["turbulence"]
+        assert table == {"method": method, **{k: s.default for k, s in cls.PARAMS.items()}}
 
 
 @pytest.mark.parametrize("scene,overrides,needle", [

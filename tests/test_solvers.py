@@ -1,4 +1,5 @@
-"""DFSPH Jacobi passes: the regrouped sums equal the pairwise formulas of METHODS' appendix."""
+"""DFSPH Jacobi passes: the regrouped sums equal the pairwise formulas (docs/methods.md,
+appendix)."""
 import math
 
 import numpy as np
@@ -68,7 +69,7 @@ def test_jacobi_update_is_the_pairwise_residual(splashing):
 
 # --- naive pairwise references (NumPy, all pairs by brute force, the cubic spline written out)
 def naive_w_grad(d, h):
-    """W and ∇W of the 3D cubic spline (METHODS §1) at offsets d (m, 3), support h."""
+    """W and ∇W of the 3D cubic spline (docs/methods.md §1) at offsets d (m, 3), support h."""
     r = np.linalg.norm(d, axis=1)
     q = r / h
     k, l = 8.0 / (np.pi * h ** 3), 48.0 / (np.pi * h ** 3)

@@ -1,4 +1,4 @@
-"""Turbulence models (issue 3): micropolar (MP, METHODS §2) and velocity correction (VC, §3).
+"""Turbulence models: micropolar (MP, docs/methods.md §2) and velocity correction (VC, §3).
 
 Physics assertions on small particle sets: the difference curl of a rigid rotation, the MP/VC
 relaxation identity, the gather form of eqs. 9–10 against a naive scatter, SSPH recovered bit
@@ -16,7 +16,8 @@ from sph.jit import set_threads
 from sph.operators import difference_curl
 from sph.runner import run_to_dir
 from sph.scenes import load_scene
-from sph.simulate import Simulation, run
+from sph.runner import run
+from sph.simulate import Simulation
 from sph.turbulence.micropolar import Micropolar
 from sph.turbulence.velocity_correction import VelocityCorrection, gather_velocity_correction
 
@@ -105,7 +106,8 @@ def test_registry_names_and_aliases():
     model = turbulence.create(scene["turbulence"], 10)
     assert isinstance(model, VelocityCorrection)
     assert model.relax_factor == 0.6 and model.profile == "literal"
-    assert model.omega.shape == (10, 3) and "omega" in model.state_arrays()
+    assert model.omega.shape == (10, 3)
+    assert [f.name for f in model.FIELDS if f.persistent] == ["omega"]
 
 
 @pytest.mark.parametrize("key,value,allowed", [
@@ -127,7 +129,8 @@ def test_bad_parameters_exit_2_and_write_nothing(cli, tmp_path, key, value, allo
 
 # --- operators -------------------------------------------------------------------------------
 def test_half_difference_curl_of_rigid_rotation_is_omega():
-    """Eq. 6 on v = Ω × x: ½(∇×v)^diff = Ω within 5 % for interior particles (METHODS §2 check)."""
+    """Eq. 6 on v = Ω × x: ½(∇×v)^diff = Ω within 5 % for interior particles (docs/methods.md
+    §2's check)."""
     sim = block()
     st = sim.st
     n = st.n
@@ -203,7 +206,7 @@ def test_mp_back_coupling_is_nu_t_curl_omega():
 
 
 def test_mp_wall_term_drives_a_rigid_rotation():
-    """With ω_b = 0 (METHODS §2) a uniform ω = Ω beside the cylinder's side wall gives
+    """With ω_b = 0 (docs/methods.md §2) a uniform ω = Ω beside the cylinder's side wall gives
     ν_t ω_i × Σ_B ρ0 V_b ∇W_ib along the flow: the wall does work on the fluid."""
     _, sim = cylinder(0.04, method="mp")
     st = sim.st
@@ -244,7 +247,8 @@ def test_vc_gather_equals_naive_scatter(profile, periodic):
 
 @pytest.mark.parametrize("r,L", [(0.02, 0.6), (1.0 / 64, 0.5)])
 def test_uniform_delta_omega_corrects_only_the_surface(r, L):
-    """METHODS §3: a uniform δω cancels inside a symmetric neighbourhood; VC acts at surfaces.
+    """docs/methods.md §3: a uniform δω cancels inside a symmetric neighbourhood; VC acts at
+    surfaces.
 
     Eq. 10 has no kernel weight, so a neighbour at exactly |x| = h = 2d (W = 0) would get
     g = 1/16; at r = 0.02 m rounding lists only one of some ±2d pairs, which the gather's
@@ -266,16 +270,25 @@ def test_uniform_delta_omega_corrects_only_the_surface(r, L):
         assert surface > 0.1 * np.linalg.norm(OMEGA) * st.radius
 
 
-def test_reset_and_permute_omega():
-    for cls, params in ((Micropolar, {"transfer_coefficient": 0.2, "angular_viscosity": 0.1,
-                                      "inverse_inertia": 0.5}),
-                        (VelocityCorrection, {"relax_factor": 0.4, "profile": "free_vortex"})):
-        m = cls(params, 6)
-        m.omega[:] = np.arange(18.0).reshape(6, 3)
-        m.permute(np.array([2, 0, 1]), 3)
-        assert m.omega[0, 0] == 6.0 and m.omega[1, 0] == 0.0 and m.omega[2, 0] == 3.0
-        m.reset(4, 6)                                    # emitted particles start at rest
-        assert np.all(m.omega[4:] == 0.0) and m.omega[3, 0] == 9.0
+def test_engine_sorts_and_emits_the_methods_angular_velocity():
+    """ω is a persistent field of VC and MP (FIELDS): the engine's sort moves it with the
+    particles and an emitted layer starts at ω = 0."""
+    from sph.boundary.openings import emit
+    from sph.simulate import Simulation
+    for method in ("micropolar", "velocity_correction"):
+        sim = Simulation(load_scene("hemisphere_tunnel", [("scale", "ci")], method=method))
+        st, n = sim.st, sim.st.n
+        sim.model.omega[:n] = np.arange(3.0 * n).reshape(n, 3)
+        x = st.x[:n].copy()
+        order = np.arange(n)[::-1].copy()
+        sim.permute_fluid(order, n)
+        assert np.array_equal(sim.model.omega[:n, 0], 3.0 * order)
+        assert np.array_equal(st.x[:n], x[order])
+        st.time += 5 * sim.emitter.period                # five layers due
+        emit(sim)
+        assert st.n > n
+        assert np.all(sim.model.omega[n:st.n] == 0.0) and sim.model.omega[n - 1, 0] == 0.0
+        assert sim.model.omega[0, 0] == 3.0 * (n - 1)
 
 
 # --- whole runs ------------------------------------------------------------------------------
@@ -318,7 +331,8 @@ CYLINDER_CASES = [
     ("vc", [("turbulence.relax_factor", 1.0)]),
     ("vc", [("turbulence.relax_factor", 0.2), ("turbulence.profile", "literal")]),
     pytest.param("mp", [("turbulence.transfer_coefficient", 0.2)], marks=pytest.mark.xfail(
-        strict=True, reason="MP (METHODS §2) has no ν_t∇²v term, so it injects energy: in the "
+        strict=True, reason="MP (docs/methods.md §2) has no ν_t∇²v term, so it injects energy: in "
+        "the "
         "continuum dE/dt = ν_t∫(½|∇×v|² − 2|ω − ½∇×v|²) plus a wall term (ω_b = 0) that is "
         "positive for a rigid rotation; measured E(2 s)/E0 ≈ 1.5 at ν_t = 0.2")),
 ]

@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 
 from sph.scenes import load_scene
-from sph.simulate import run
+from sph.runner import run
 
 
 def test_hydrostatic_column_settles_to_hydrostatic_pressure():

@@ -181,12 +181,11 @@ def test_bad_scene_key_names_the_config_entry(tmp_path):
 
 def _plan():
     import yaml
-    from snakemake.utils import update_config, validate
-    from sph.study.plan import build_plan
+    from snakemake.utils import update_config
+    from sph.study.plan import validate_config
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    update_config(cfg, yaml.safe_load(CI_CONFIG.read_text()))
-    validate(cfg, str(ROOT / "workflows" / "schemas" / "config.schema.yaml"))
-    return build_plan(cfg, check=False)
+    update_config(cfg, yaml.safe_load(CI_CONFIG.read_text()))     # as snakemake merges them
+    return validate_config(cfg, check=False)                       # as the workflow validates
 
 
 def _fake_run(run_dir, times, status="completed"):
@@ -291,14 +290,13 @@ def test_default_and_paper_studies_plan(tmp_path, configfile):
 
 def _blocks_plan():
     import yaml
-    from snakemake.utils import update_config, validate
-    from sph.study.plan import build_plan
+    from snakemake.utils import update_config
+    from sph.study.plan import validate_config
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     update_config(cfg, {"scenes": [{"name": "falling_blocks"}], "extra_runs": [],
                         "checks": {"identity": {"enabled": False},
                                    "radius": {"enabled": False}}})
-    validate(cfg, str(ROOT / "workflows" / "schemas" / "config.schema.yaml"))
-    return build_plan(cfg, check=False)
+    return validate_config(cfg, check=False)
 
 
 def _tables(plan, curves, phases=None):
@@ -351,3 +349,77 @@ def test_claims_4_5_fail_when_vc_keeps_moving(tmp_path):
     c6 = [c for c in evaluate(plan, energy, runs, pd.DataFrame(), tmp_path) if c["id"] == 6][0]
     assert c6["verdict"] == "holds", c6["evidence"]
     assert "5.56 %" in c6["evidence"]   # 1.5/9 − 1/9
+
+
+FOURTH_METHOD = '''\
+"""A throwaway fourth method for the registry test: v -= beta*v once per step."""
+from sph.schema import Key
+from sph.turbulence import register
+from sph.turbulence.base import TurbulenceModel
+
+
+class VelocityDamping(TurbulenceModel):
+    name = "velocity_damping"
+    aliases = ("vd",)
+    label = "VD"
+    primary = "damping"
+    symbol = "β"
+    color = "#2ca02c"
+    PARAMS = {"damping": Key("float", 0.0, "fraction of v removed per step", lo=0.0, hi=1.0)}
+
+    def __init__(self, params, capacity):
+        super().__init__(params, capacity)
+        self.damping = float(params["damping"])
+
+    def apply(self, st):
+        st.v[:st.n] *= 1.0 - self.damping
+
+
+register(VelocityDamping)
+'''
+
+
+def test_a_fourth_method_is_one_module_and_one_registration(tmp_path):
+    """A method registered in a test-only module (and nowhere else) goes through the whole
+    tiny study: planned with its identity run, simulated, in the tables, claims 1, 2 and 6,
+    Figure 4's panels and the report, with its own label and symbol."""
+    import pandas as pd
+    import yaml
+    (tmp_path / "vd_method.py").write_text(FOURTH_METHOD)
+    cfg = yaml.safe_load(CI_CONFIG.read_text())
+    cfg["grid"].append({"method": "velocity_damping", "params": {"damping": [0.02]}})
+    cfg["figures"]["compare"] = {"velocity_damping": {"damping": 0.02}}
+    cfg["extra_runs"] = []
+    cfg["checks"]["radius"]["enabled"] = False
+    (tmp_path / "vd.yaml").write_text(yaml.safe_dump(cfg))
+    env = dict(os.environ, SPH_PLUGINS="vd_method",
+               PYTHONPATH=os.pathsep.join([str(ROOT), str(tmp_path),
+                                           os.environ.get("PYTHONPATH", "")]))
+    work = tmp_path / "work"
+    res = subprocess.run(SNAKEMAKE + ["--directory", str(work), "--cores", "2", "--configfile",
+                                      str(CI_CONFIG), str(tmp_path / "vd.yaml")],
+                         capture_output=True, text=True, env=env, timeout=HANG_TIMEOUT)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-5000:]
+    runs = pd.read_csv(work / "results" / "tables" / "runs.csv")
+    vd = runs[runs["method"] == "velocity_damping"]
+    assert set(vd["group"]) == {"study", "identity"}
+    assert (vd["status"] == "completed").all()
+    assert "VD β=0.02" in set(vd["label"])
+    energy = pd.read_csv(work / "results" / "tables" / "energy.csv")
+    ke = energy[(energy["label"] == "VD β=0.02")]["kinetic_energy"].to_numpy()
+    ke0 = energy[(energy["method"] == "none") & (energy["scene"] == "dam_break")
+                 & (energy["group"] == "study")]["kinetic_energy"].to_numpy()
+    assert len(ke) == len(ke0) and ke[-1] < ke0[-1]           # damping removes energy
+    claims = json.loads((work / "results" / "tables" / "claims.json").read_text())
+    claims = {c["id"]: c for c in claims}
+    assert any(p["name"] == "VD β = 0" and p["verdict"] == "holds" for p in claims[1]["parts"]), \
+        claims[1]
+    assert any(p["name"].startswith("VD") for p in claims[2]["parts"]), claims[2]
+    assert "VD adds" in claims[6]["evidence"]
+    html = (work / "results" / "report" / "index.html").read_text()
+    assert "VD β=0.02" in html and "VD β = 0" in html
+    from PIL import Image                 # the grid figures have one panel per swept method
+    for name in ("energy_dam_break.png", "enstrophy_dam_break.png"):
+        width, _ = Image.open(work / "results" / "figures" / name).size
+        png = work / "results" / "figures" / name
+        assert width >= 3 * 3.8 * 60 * 0.95, (png.name, width)

@@ -27,8 +27,8 @@ sys.path.insert(0, str(ROOT))
 # name, file, old text, new text, how often old occurs, what the bug is
 MUTATIONS = [
     ("divergence_solve_skipped", "sph/solvers/dfsph.py",
-     '    """Make v divergence-free (METHODS appendix); warm start from half the last κ (capped)."""\n',
-     '    """Make v divergence-free (METHODS appendix); warm start from half the last κ (capped)."""\n'
+     '    """Make v divergence-free (docs/methods.md, appendix); warm start: half the last κ, capped."""\n',
+     '    """Make v divergence-free (docs/methods.md, appendix); warm start: half the last κ, capped."""\n'
      '    return 0, 0.0, 0.0\n', 1, "the divergence-free solve returns at once",
      "tests/test_solvers.py::test_divergence_solve_removes_the_velocity_divergence"),
     ("enstrophy_doubled", "sph/diagnostics.py",
@@ -77,11 +77,11 @@ MUTATIONS = [
      "delta_omega[i, d] = dw", "delta_omega[i, d] = -dw", 1,
      "VC correction with its sign flipped",
      "tests/test_turbulence.py::test_vc_gives_the_spin_back_in_its_own_sense"),
-    ("falling_solid_velocity_sign", "sph/simulate.py",
+    ("falling_solid_velocity_sign", "sph/boundary/motion.py",
      "st.v_b[sel, 1] = -g * t if", "st.v_b[sel, 1] = g * t if", 1,
      "falling solids' velocity with the wrong sign",
      "tests/test_scenes.py::test_block_positions_follow_free_fall_to_1e_9"),
-    ("emitted_at_rest", "sph/simulate.py",
+    ("emitted_at_rest", "sph/boundary/openings.py",
      "st.v[lo:lo + k, 0] = e.speed", "st.v[lo:lo + k, 0] = 0.0", 1,
      "emitted particles start at rest instead of the inflow speed",
      "tests/test_scenes.py::test_emitted_layers_start_at_the_inflow_speed"),

@@ -1,6 +1,7 @@
 # The paper's Figure 4/5 scene: four cubic blocks fall into a tank of water at rest. The blocks
 # are so dense that they keep accelerating at g (the paper): kinematic boundaries with
-# y(t) = y0 − ½gt², v = −gt, until their bottom reaches the tank floor; no two-way coupling.
+# y(t) = y0 − ½gt², v = −gt, until their bottom is 2 d above the tank floor (room for one layer
+# of water at rest density), then at rest; no two-way coupling.
 # Proportions (ours): tank 8 m × 8 m floor, water 2 m deep, 1 m cubes 1.5 m above the surface
 # in a 2 × 2 arrangement 2.4 m apart (they enter the water at t = 0.55 s, reach the floor at
 # 0.85 s). The paper uses r = 0.08 m and shows about 4 s. Each scale sets the tank side to

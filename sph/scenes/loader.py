@@ -90,8 +90,10 @@ def load_scene(name, overrides=(), method=None):
         if not isinstance(raw["turbulence"], dict):
             raise ConfigError("turbulence: expected a table")
         raw["turbulence"]["method"] = method
+    if isinstance(raw.get("turbulence"), dict):
+        turbulence.check_keys(raw["turbulence"])
     scene = validate(scene_schema(), raw)
-    scene["turbulence"]["method"] = turbulence.canonical(scene["turbulence"]["method"])
+    scene["turbulence"] = turbulence.own_params(scene["turbulence"])
     check_scene(scene)
     return scene
 

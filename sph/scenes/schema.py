@@ -6,7 +6,7 @@ V0 = [0.0, 0.0, 0.0]
 _motion = {
     "motion": Key("str", "static", "static, or fall: y(t) = y0 − ½gt² until the floor",
                   choices=["static", "fall"]),
-    "floor": Key("float", 0.0, "floor height: a falling solid's bottom stops 2.2 d above it "
+    "floor": Key("float", 0.0, "floor height: a falling solid's bottom stops 2 d above it "
                  "(one layer of water at rest density)", "m"),
 }
 
@@ -44,7 +44,7 @@ def scene_schema():
                                    "and settle)", "", lo=0.5, hi=1.5),
         "gravity": Key("vec3", [0.0, -9.81, 0.0], "gravitational acceleration", "m/s²"),
         "viscosity": Key("float", 0.01, "kinematic viscosity ν (explicit)", "m²/s", lo=0, hi=10),
-        "cfl_factor": Key("float", 0.5, "CFL factor c in Δt = c·0.4·d/max|v|", "", lo=0,
+        "cfl_factor": Key("float", 0.5, "CFL factor c in Δt = c·0.4·d/max|v + Δt a|", "", lo=0,
                           lo_open=True, hi=5),
         "max_time_step": Key("float", 5e-3, "largest Δt", "s", lo=0, lo_open=True, hi=1),
         "min_time_step": Key("float", 1e-7, "Δt floor: a run forced below it stops", "s", lo=0,

@@ -1,5 +1,5 @@
 """DFSPH (Bender & Koschier 2015/2017): densities, factors, and one relaxed Jacobi solver
-shared by the divergence-free and the constant-density solve (METHODS §1 and appendix).
+shared by the divergence-free and the constant-density solve (docs/methods.md §1, appendix).
 
 Densities are normalised by ρ0; fluid volumes are V = m/ρ0, boundary volumes V_b (Akinci).
 The unknown k is κ = p/ρ² premultiplied by Δt (divergence) or Δt² (density).
@@ -215,7 +215,7 @@ def jacobi_solve(st, source, k, tolerance, min_iter, max_iter, tension):
 
 
 def divergence_solve(st, p):
-    """Make v divergence-free (METHODS appendix); warm start from half the last κ (capped)."""
+    """Make v divergence-free (docs/methods.md, appendix); warm start: half the last κ, capped."""
     n = st.n
     ff, fb = st.ff, st.fb
     velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,

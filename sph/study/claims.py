@@ -1,4 +1,4 @@
-"""The paper's claims (METHODS.md §6), each judged from the study's numbers.
+"""The paper's claims (docs/methods.md §6), each judged from the study's numbers.
 
 Every claim gets a verdict — holds, does not hold, not measurable — and the numbers it rests
 on. The thresholds are the config's `claims` table (defaults in the workflow schema). A claim
@@ -11,7 +11,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .plan import PRIMARY, SHORT, compare_runs, fmt_value, grid_series
+from .plan import compared_run, fmt_value, grid_series, label_of, primary_of, swept_methods
+
+# the paper's claims 3-6 are about these two methods (registry names)
+MP, VC = "micropolar", "velocity_correction"
 
 HOLDS, FAILS, NA = "holds", "does not hold", "not measurable"
 
@@ -72,7 +75,8 @@ class Data:
 
 def specific_enstrophy(df, row):
     """½⟨|∇×v|²⟩ over the fluid (1/s²): the enstrophy column per unit fluid mass."""
-    mass = float(row.get("density0") or 1000.0) * (2 * float(row["particle_radius"])) ** 3
+    volume = float(row.get("fluid_volume_factor") or 1.0) * (2 * float(row["particle_radius"])) ** 3
+    mass = float(row.get("density0") or 1000.0) * volume
     return df["enstrophy"] / (df["n_fluid"].clip(lower=1) * mass)
 
 
@@ -115,12 +119,13 @@ def claim1(data):
         return [part("identity check", NA, "checks.identity is disabled")]
     base = plan.baseline(idc["scene"], group="identity")
     parts = []
-    for method, (key, sym) in PRIMARY.items():
-        name = f"{SHORT[method]} {sym} = 0"
+    for method in swept_methods():
+        key, sym = primary_of(method)
+        name = f"{label_of(method)} {sym} = 0"
         run = plan.find("identity", idc["scene"], method, **{key: 0.0})
         if run is None or base is None or data.status(run) == "missing" or \
                 data.status(base) == "missing":
-            parts.append(part(name, NA, f"{SHORT[method]} not run in this build"))
+            parts.append(part(name, NA, f"{label_of(method)} not run in this build"))
             continue
         a = (data.results / base.path / "energy.csv").read_bytes()
         b = (data.results / run.path / "energy.csv").read_bytes()
@@ -160,12 +165,13 @@ def claim2(data, cfg):
     scene = cfg["figures"]["tunnel_scene"]
     w = cfg["claims"]["window_start"]
     parts = []
-    for method, (key, sym) in PRIMARY.items():
+    for method in swept_methods():
+        key, sym = primary_of(method)
         series = grid_series(data.plan, scene, method)
         series = [(v, r) for v, r in series if data.series(r) is not None]
-        name = f"{SHORT[method]} ({scene})"
+        name = f"{label_of(method)} ({scene})"
         if len(series) < 2 or all(v == 0 for v, _ in series):
-            parts.append(part(name, NA, f"fewer than two {SHORT[method]} runs with "
+            parts.append(part(name, NA, f"fewer than two {label_of(method)} runs with "
                                         f"{sym} ≥ 0 finished"))
             continue
         m = [_window_metrics(data, r, w) for _, r in series]
@@ -193,7 +199,7 @@ def claim2(data, cfg):
 def claim3(data, cfg):
     scene = cfg["figures"]["tunnel_scene"]
     w, x = cfg["claims"]["window_start"], cfg["claims"]["similar_ratio"]
-    _, mp, vc = compare_runs(data.plan, scene)
+    mp, vc = (compared_run(data.plan, scene, m) for m in (MP, VC))
     if vc is None or mp is None or data.series(vc) is None or data.series(mp) is None:
         return [part(f"VC vs MP ({scene})", NA, "the compared VC or MP run is missing "
                                                 "(figures.compare)")]
@@ -217,7 +223,8 @@ def claim3(data, cfg):
 def claim4(data, cfg):
     scene = cfg["figures"]["blocks_scene"]
     lo, hi = cfg["claims"]["peak_time"]
-    none, mp, vc = compare_runs(data.plan, scene)
+    none = data.plan.baseline(scene)
+    mp, vc = (compared_run(data.plan, scene, m) for m in (MP, VC))
     if none is None or data.series(none) is None:
         return [part("energy", NA, f"no finished none run of {scene}")]
     base = data.series(none)
@@ -263,7 +270,8 @@ def _late(df, frac):
 def claim5(data, cfg):
     c = cfg["claims"]
     scene = cfg["figures"]["blocks_scene"]
-    none, mp, vc = compare_runs(data.plan, scene)
+    none = data.plan.baseline(scene)
+    mp, vc = (compared_run(data.plan, scene, m) for m in (MP, VC))
     if none is None or data.series(none) is None:
         return [part("late time", NA, f"no finished none run of {scene}")]
     start, e0, _ = _late(data.series(none), c["late_fraction"])
@@ -329,22 +337,23 @@ def claim6(data, cfg):
     limit = cfg["claims"]["negligible_cost"]
     per = {}
     for run in data.plan.study():
-        if run.method in ("velocity_correction", "micropolar"):
+        if run.method in swept_methods():
             x = extra_cost(data, run)
             if math.isfinite(x):
                 per.setdefault(run.method, []).append((x, run))
-    if "velocity_correction" not in per:
+    if VC not in per:
         return [part("VC cost", NA, "no finished VC run with a none run of the same scene "
                                     f"(and a {TURBULENCE_PHASE} column)")]
-    xs = per["velocity_correction"]
+    xs = per[VC]
     worst = max(xs, key=lambda t: t[0])
     ev = (f"VC's turbulence phase adds {fmt(100 * np.median([x for x, _ in xs]))} % (median), "
           f"{fmt(100 * worst[0])} % (worst, {worst[1].scene} {worst[1].label}) to the rest of "
           f"the step, over SSPH's share, in {len(xs)} runs (negligible: ≤ {100 * limit:g} %)")
-    if "micropolar" in per:
-        ev += f"; MP adds {fmt(100 * np.median([x for x, _ in per['micropolar']]))} % (median)"
-    else:
-        ev += "; MP not measured"
+    for method in swept_methods():
+        if method == VC:
+            continue
+        ev += (f"; {label_of(method)} adds {fmt(100 * np.median([x for x, _ in per[method]]))} % "
+               f"(median)" if method in per else f"; {label_of(method)} not measured")
     return [part("VC cost", HOLDS if worst[0] <= limit else FAILS, ev)]
 
 

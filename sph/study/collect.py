@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from .. import io
-from .plan import PRIMARY
+from .plan import primary_of, swept_methods
 
 KEYS = ["group", "scene", "method", "label", "tag", "path"]
 
@@ -26,7 +26,7 @@ def param_keys(plan):
         for k in sorted(r.params):
             if k not in keys:
                 keys.append(k)
-    for _, (k, _) in PRIMARY.items():
+    for k in (primary_of(m)[0] for m in swept_methods()):
         if k not in keys:
             keys.append(k)
     return keys
@@ -96,7 +96,7 @@ def cost_row(meta, energy):
     row = {
         "status": meta.get("status"), "reason": meta.get("reason", ""),
         "particle_radius": cfg.get("particle_radius"), "density0": cfg.get("density0"),
-        "end_time": cfg.get("end_time"),
+        "fluid_volume_factor": cfg.get("fluid_volume_factor", 1.0), "end_time": cfg.get("end_time"),
         "end_time_reached": meta.get("end_time_reached", float(energy["time"].iloc[-1])),
         "steps": steps, "n_fluid_final": int(energy["n_fluid"].iloc[-1]),
         "n_fluid_mean": float(energy["n_fluid"].mean()),

@@ -13,13 +13,13 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from .. import io  # noqa: E402
-from .plan import PRIMARY, SHORT, compare_runs, grid_series  # noqa: E402
+from .plan import (color_of, compare_runs, grid_series, label_of, primary_of,  # noqa: E402
+                   swept_methods)
 
 QUANTITY = {"kinetic_energy": ("kinetic energy E_kin", "J"),
             "enstrophy": ("enstrophy Σ ½m|∇×v|²", "kg/s²"),
             "rotational_energy": ("stored rotational energy Σ ½m r²|ω|²", "J"),
             "potential_energy": ("potential energy", "J")}
-METHOD_COLOR = {"none": "#333333", "micropolar": "#1f77b4", "velocity_correction": "#d62728"}
 
 
 def use_style(path):
@@ -84,7 +84,7 @@ def figure5(plan, etab, runs_tab, out, dpi=None):
         if run is None or run.path not in series:
             continue
         _plot(ax, series[run.path], status.get(run.path), run.label,
-              color=METHOD_COLOR.get(run.method))
+              color=color_of(run.method))
         drawn += 1
     if not drawn:
         _empty(ax, f"no finished runs of {scene}")
@@ -101,10 +101,11 @@ def grid(plan, etab, runs_tab, scene, quantity, out, dpi=None):
     """One panel per method: the quantity over time for each grid value (0 = none)."""
     series, status = _runs(etab), _status(runs_tab)
     name, unit = QUANTITY[quantity]
-    methods = list(PRIMARY)
-    fig, axes = plt.subplots(1, len(methods), figsize=(7.6, 3.4), sharey=True)
+    methods = swept_methods()
+    fig, axes = plt.subplots(1, len(methods), figsize=(3.8 * max(len(methods), 1), 3.4),
+                             sharey=True)
     for ax, method in zip(np.atleast_1d(axes), methods):
-        key, sym = PRIMARY[method]
+        key, sym = primary_of(method)
         pts = [(v, r) for v, r in grid_series(plan, scene, method) if r.path in series]
         vmax = max([v for v, _ in pts] + [1e-9])
         cmap = plt.get_cmap("viridis")
@@ -112,10 +113,10 @@ def grid(plan, etab, runs_tab, scene, quantity, out, dpi=None):
             _plot(ax, series[r.path], status.get(r.path), f"{sym} = {v:g}" +
                   (" (none)" if r.method == "none" else ""), quantity,
                   color=cmap(0.85 * v / vmax) if r.method != "none" else "#333333")
-        ax.set_title(f"{SHORT[method]}: {scene}")
+        ax.set_title(f"{label_of(method)}: {scene}")
         if len(pts) <= 1:
-            _empty(ax, f"no {SHORT[method]} runs finished" if not pts else
-                   f"only the none run: {SHORT[method]} not run")
+            _empty(ax, f"no {label_of(method)} runs finished" if not pts else
+                   f"only the none run: {label_of(method)} not run")
             if pts:
                 ax.legend()
             continue

@@ -15,9 +15,6 @@ from ..schema import ConfigError
 
 CONFIG_SCHEMA = Path(__file__).resolve().parents[2] / "workflows" / "schemas" / "config.schema.yaml"
 
-# The swept parameter of each method: (turbulence key, symbol) — the x of the grid figures.
-PRIMARY = {"velocity_correction": ("relax_factor", "α"),
-           "micropolar": ("transfer_coefficient", "ν_t")}
 GROUP_DIRS = {"study": "runs", "identity": "checks/identity", "radius": "checks/radius",
               "reference": "checks/reference"}
 
@@ -56,7 +53,32 @@ class Run:
                    [tuple(kv) for kv in d["overrides"]], d["tag"])
 
 
-SHORT = {"none": "none", "velocity_correction": "VC", "micropolar": "MP"}
+def _method_class(method):
+    from .. import turbulence
+    return turbulence.REGISTRY.get(method)
+
+
+def label_of(method):
+    """A method's short label (its registry class's), or its name if not registered."""
+    cls = _method_class(method)
+    return cls.label if cls else method
+
+
+def primary_of(method):
+    """(swept parameter key, symbol) of a method, or (None, None)."""
+    cls = _method_class(method)
+    return (cls.primary, cls.symbol) if cls and cls.primary else (None, None)
+
+
+def color_of(method):
+    cls = _method_class(method)
+    return cls.color if cls else None
+
+
+def swept_methods():
+    """The registered methods with a swept parameter (every method but none), in order."""
+    from .. import turbulence
+    return turbulence.swept()
 
 
 def fmt_value(v):
@@ -79,10 +101,10 @@ def make_tag(method, params, extra=()):
 
 
 def run_label(method, params):
-    name = SHORT.get(method, method)
+    name = label_of(method)
     if not params:
         return name
-    key, sym = PRIMARY.get(method, (None, None))
+    key, sym = primary_of(method)
     parts = []
     if key in params:
         parts.append(f"{sym}={fmt_value(params[key])}")
@@ -255,7 +277,8 @@ def build_plan(config, check=True):
     if idc["enabled"]:
         ov = [("scale", idc["scale"])] + _dotted(idc.get("overrides"))
         add("identity", idc["scene"], "none", {}, ov, "checks.identity")
-        for method, (key, _) in PRIMARY.items():
+        for method in swept_methods():
+            key, _ = primary_of(method)
             add("identity", idc["scene"], method, {key: 0.0}, ov, "checks.identity")
     rad = config["checks"]["radius"]
     if rad["enabled"]:
@@ -292,7 +315,11 @@ def _check_figures(plan):
         if scene not in names:
             raise ConfigError(f"figures.{key}: {scene!r} is not one of the study's scenes "
                               f"({', '.join(names)})")
+    from .. import turbulence
     for method, params in cfg["figures"]["compare"].items():
+        if method not in turbulence.REGISTRY and cfg["missing_methods"] != "skip":
+            raise ConfigError(f"figures.compare.{method}: not a registered method's full name; "
+                              f"allowed: {', '.join(turbulence.REGISTRY)}")
         for k in params:
             if not isinstance(k, str):
                 raise ConfigError(f"figures.compare.{method}: key {k!r}: invalid key; allowed: a "
@@ -306,12 +333,14 @@ def load_run_scene(run):
 
 
 def compare_runs(plan, scene):
-    """[none, MP, VC] runs (or None where absent) that Figures 4 and 5 compare."""
-    cmp = plan.config["figures"]["compare"]
-    out = [plan.baseline(scene)]
-    for method in ("micropolar", "velocity_correction"):
-        out.append(plan.find("study", scene, method, **cmp.get(method, {})))
-    return out
+    """[none, then each swept method in registry order (MP, VC)] runs (None where absent) that
+    Figures 4 and 5 compare."""
+    return [plan.baseline(scene)] + [compared_run(plan, scene, m) for m in swept_methods()]
+
+
+def compared_run(plan, scene, method):
+    """The study run of a method that the figures and claims compare (figures.compare)."""
+    return plan.find("study", scene, method, **plan.config["figures"]["compare"].get(method, {}))
 
 
 def grid_series(plan, scene, method, fixed=None):
@@ -320,7 +349,7 @@ def grid_series(plan, scene, method, fixed=None):
     fixed: other params the runs must match (e.g. the VC profile); by default the values
     of figures.compare for that method.
     """
-    key, _ = PRIMARY.get(method, (None, None))
+    key, _ = primary_of(method)
     if key is None:
         return []
     if fixed is None:

@@ -21,7 +21,7 @@ import numpy as np
 
 from .. import io
 from .collect import frame_list
-from .plan import PRIMARY, SHORT, compare_runs, grid_series
+from .plan import compare_runs, grid_series, label_of, primary_of, swept_methods
 
 ENV = {"VTK_DEFAULT_OPENGL_WINDOW": "vtkEGLRenderWindow", "PYVISTA_OFF_SCREEN": "true"}
 
@@ -70,15 +70,16 @@ def probe(timeout=120):
 # --- which panels -----------------------------------------------------------------------------
 
 def figure1_panels(plan):
-    """2 × n: top row VC α = 0 … (0 = none), bottom row MP ν_t = 0 …, tunnel scene."""
+    """One row per swept method (MP ν_t = 0 …, VC α = 0 …; 0 = none), tunnel scene."""
     cfg = plan.config
     scene = cfg["figures"]["tunnel_scene"]
     t = cfg["renders"]["figure1_time"]
     rows = []
-    for method in ("velocity_correction", "micropolar"):
-        key, sym = PRIMARY[method]
+    for method in swept_methods():
+        key, sym = primary_of(method)
+        short = label_of(method)
         series = grid_series(plan, scene, method)
-        row = [{"title": f"{SHORT[method]} {sym} = {v:g}" + (" (SSPH)" if r.method == "none"
+        row = [{"title": f"{short} {sym} = {v:g}" + (" (SSPH)" if r.method == "none"
                                                               else ""),
                 "run": r.path, "time": t, "when": "last frame" if t is None else f"t ≈ {t:g} s"}
                for v, r in series]
@@ -87,23 +88,22 @@ def figure1_panels(plan):
             if g["method"] == method:
                 for v in g["params"].get(key, []):
                     if float(v) not in planned:
-                        row.append({"title": f"{SHORT[method]} {sym} = {v:g}", "run": None,
+                        row.append({"title": f"{short} {sym} = {v:g}", "run": None,
                                     "time": t, "when": "",
-                                    "note": f"{SHORT[method]} not run in this build"})
+                                    "note": f"{short} not run in this build"})
         rows.append(row)
     return rows
 
 
 def figure4_panels(plan):
-    """3 × k: none / MP / VC (the compared runs) at the configured times, blocks scene."""
+    """One row per compared run (none, MP, VC) at the configured times, blocks scene."""
     cfg = plan.config
     scene = cfg["figures"]["blocks_scene"]
     rows = []
-    for run, method in zip(compare_runs(plan, scene), ("none", "micropolar",
-                                                        "velocity_correction")):
-        rows.append([{"title": run.label if run else SHORT[method], "when": f"t ≈ {t:g} s",
+    for run, method in zip(compare_runs(plan, scene), ["none"] + swept_methods()):
+        rows.append([{"title": run.label if run else label_of(method), "when": f"t ≈ {t:g} s",
                       "run": run.path if run else None, "time": t,
-                      **({} if run else {"note": f"{SHORT[method]} not run"})}
+                      **({} if run else {"note": f"{label_of(method)} not run"})}
                      for t in cfg["renders"]["figure4_times"]])
     return rows
 

@@ -11,8 +11,8 @@ import yaml
 from .. import io
 
 CAPTIONS = {
-    "figure1": "Figure 1 equivalent: the hemisphere tunnel at one time; top row VC at "
-               "α = 0 (SSPH), 0.2, 0.4, 0.6; bottom row MP at ν_t = 0 (SSPH), 0.2, 0.4, 0.6. "
+    "figure1": "Figure 1 equivalent: the hemisphere tunnel at one time; one row per method "
+               "along its parameter (MP's ν_t, VC's α), from 0 (SSPH) up the study's grid. "
                "Particles as spheres coloured by speed, solids grey.",
     "figure4": "Figure 4 equivalent: the falling blocks for none / MP / VC (the compared "
                "parameters) at three times.",
@@ -21,7 +21,7 @@ CAPTIONS = {
                "equally violent). × marks the last row of a diverged run.",
     "grid_ke": "Kinetic energy over time along each method's parameter (0 = the none run).",
     "grid_ens": "Enstrophy Σ ½ m |∇×v|² over time along each method's parameter.",
-    "profiles": "VC's two readings of eq. 10 (METHODS.md §3, ambiguity A) at the same α: "
+    "profiles": "VC's two readings of eq. 10 (docs/methods.md §3, ambiguity A) at the same α: "
                 "free vortex (default) and literal.",
     "cost": "Wall time per fluid-particle step, split by the engine's phases (measured on "
             "shared cores; noisy at the few-percent level).",

@@ -1,4 +1,4 @@
-"""Micropolar model (MP; Bender, Koschier, Kugelstadt, Weiler, TVCG 2018), METHODS §2.
+"""Micropolar model (MP; Bender, Koschier, Kugelstadt, Weiler, TVCG 2018; docs/methods.md §2).
 
 Each fluid particle carries an angular velocity ω. Once per step, in the non-pressure stage:
   a_i += ν_t (1/ρ_i) [Σ_F m_j (ω_i − ω_j) × ∇W_ij + Σ_B ρ0 V_b ω_i × ∇W_ib]       (= ν_t ∇×ω)
@@ -9,8 +9,7 @@ Boundary particles have ω_b = 0 (the 2019–2022 reference code). Δt is st.dt 
 runs, i.e. the previous step's Δt (CFL is evaluated after the non-pressure stage), exactly as
 in the reference library, which reads its time-step size before updating it.
 """
-import numpy as np
-
+from ..fields import Field
 from ..jit import pnjit, prange
 from ..operators import difference_curl
 from ..solvers.forces import particle_volumes
@@ -84,6 +83,11 @@ def euler_angular_velocity(n, dt, omega_dot, omega):
 
 class Micropolar(TurbulenceModel):
     name = "micropolar"
+    aliases = ("mp",)
+    label = "MP"
+    primary = "transfer_coefficient"
+    symbol = "ν_t"
+    color = "#1f77b4"
     has_omega = True
     PARAMS = {
         "transfer_coefficient": Key("float", 0.2, "MP transfer coefficient ν_t (0: SSPH)", "m²/s",
@@ -93,15 +97,18 @@ class Micropolar(TurbulenceModel):
                                lo_open=True),
     }
 
+    FIELDS = [
+        Field("omega", 3, persistent=True),        # ω_i, 0 for an emitted particle
+        Field("curl", 3),                          # (∇×v)^diff with boundary terms (eq. 6)
+        Field("omega_dot", 3),                     # ω̇
+        Field("volume"),                           # V_i = m/ρ_i
+    ]
+
     def __init__(self, params, capacity):
         super().__init__(params, capacity)
         self.transfer_coefficient = float(params["transfer_coefficient"])
         self.angular_viscosity = float(params["angular_viscosity"])
         self.inverse_inertia = float(params["inverse_inertia"])
-        self.omega = np.zeros((capacity, 3))
-        self.curl = np.zeros((capacity, 3))        # (∇×v)^diff with boundary terms (eq. 6)
-        self.omega_dot = np.zeros((capacity, 3))   # ω̇
-        self.volume = np.zeros(capacity)           # V_i = m/ρ_i
         self.with_boundary = True
 
     def apply(self, st):

@@ -4,6 +4,8 @@ from .base import TurbulenceModel
 
 class NoTurbulence(TurbulenceModel):
     name = "none"
+    aliases = ("ssph",)
+    label = "none"
 
 
 MODEL = NoTurbulence

@@ -1,6 +1,6 @@
 """Velocity correction (VC; Wang, Liu, Ban, Xu, Zhou, Wang, SIGGRAPH Asia 2019 Briefs, eqs. 6–10).
 
-Once per step, in the non-pressure stage (METHODS §3):
+Once per step, in the non-pressure stage (docs/methods.md §3):
   c_i  = ½ (1/ρ_i) Σ_j m_j v_ij × ∇W_ij                      (eq. 6, fluid neighbours only)
   δω_i = α (ω_i − c_i)                                         (eq. 8, ambiguity B's reading)
   ω_i ← ω_i − δω_i                                             (eq. 7)
@@ -9,8 +9,7 @@ with g = 1 for |x| ≤ r and r²/|x|² beyond (profile free_vortex), or g = 1 (p
 No kernel or volume weight in eq. 10 (ambiguity C: as printed). The velocity change is made
 to v directly (it does not depend on Δt); the density solve then removes its divergence.
 """
-import numpy as np
-
+from ..fields import Field
 from ..jit import pnjit, prange
 from ..neighbors import pair_offset
 from ..operators import difference_curl
@@ -72,6 +71,11 @@ def gather_velocity_correction(n, x, delta_omega, radius, support, free_vortex, 
 
 class VelocityCorrection(TurbulenceModel):
     name = "velocity_correction"
+    aliases = ("vc",)
+    label = "VC"
+    primary = "relax_factor"
+    symbol = "α"
+    color = "#d62728"
     has_omega = True
     PARAMS = {
         "relax_factor": Key("float", 0.4, "VC relax factor α of eq. 7 (0: SSPH; 1: ω = ½∇×v)",
@@ -80,14 +84,17 @@ class VelocityCorrection(TurbulenceModel):
                        "r²/|x|² beyond) or literal (g = 1, as printed)", choices=PROFILES),
     }
 
+    FIELDS = [
+        Field("omega", 3, persistent=True),          # ω_i, 0 for an emitted particle
+        Field("curl", 3),                            # (∇×v)^diff, eq. 6 (twice c_i)
+        Field("delta_omega", 3),                     # δω_i, eq. 8
+        Field("delta_v", 3),                         # Σ_i δv_{i→j}, eq. 10
+    ]
+
     def __init__(self, params, capacity):
         super().__init__(params, capacity)
         self.relax_factor = float(params["relax_factor"])
         self.profile = params["profile"]
-        self.omega = np.zeros((capacity, 3))
-        self.curl = np.zeros((capacity, 3))          # (∇×v)^diff, eq. 6 (twice c_i)
-        self.delta_omega = np.zeros((capacity, 3))   # δω_i, eq. 8
-        self.delta_v = np.zeros((capacity, 3))       # Σ_i δv_{i→j}, eq. 10
 
     def apply(self, st):
         n = st.n

@@ -34,7 +34,7 @@ $defs:
   method:
     type: string
     pattern: "^[a-z_]+$"
-    description: "turbulence method name or alias (none|ssph, velocity_correction|vc, micropolar|mp)"
+    description: "a registered turbulence method's name or alias (`python -m sph run --help` lists them: none|ssph, micropolar|mp, velocity_correction|vc)"
   param_value:
     oneOf:
       - {type: number}
@@ -105,12 +105,10 @@ properties:
       blocks_scene: {$ref: "#/$defs/scene_name", default: falling_blocks, description: "scene of Figures 4-5 and claims 4-5"}
       compare:
         type: object
-        description: "the MP and VC runs Figures 4-5 and claim 3 compare with none (params that select them)"
-        additionalProperties: false
+        description: "per method (its full name), the params that select the run Figures 4-5 and claim 3 compare with none (a method not listed: its first run)"
+        propertyNames: {type: string, pattern: "^[a-z_]+$"}
+        additionalProperties: {$ref: "#/$defs/params"}
         default: {velocity_correction: {relax_factor: 0.4, profile: free_vortex}, micropolar: {transfer_coefficient: 0.2}}
-        properties:
-          velocity_correction: {$ref: "#/$defs/params"}
-          micropolar: {$ref: "#/$defs/params"}
       profiles_relax_factor:
         type: number
         minimum: 0
