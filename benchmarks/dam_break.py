@@ -20,7 +20,7 @@ and keeps each child's run directory under OUT/dam_break_runs/.
 """
 import argparse
 import csv
-import io as _io
+import io
 import json
 import os
 import shutil
@@ -33,7 +33,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sph import turbulence  # noqa: E402
-from sph.io import atomic_write_text, git_commit  # noqa: E402
+from sph.outputs import atomic_write_text, git_commit  # noqa: E402
 from sph.schema import ConfigError  # noqa: E402
 
 from sph.simulate import PHASES  # noqa: E402
@@ -290,7 +290,7 @@ def main(argv=None):
                           f"{row['load_after']}", flush=True)
     load_end = loadavg()
 
-    buf = _io.StringIO()
+    buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
     w.writeheader()
     for r in rows:

@@ -27,7 +27,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from sph.io import atomic_write_text  # noqa: E402
+from sph.outputs import atomic_write_text  # noqa: E402
 
 # (label, CLI arguments after `run`; --out DIR is appended)
 CLI_CASES = [

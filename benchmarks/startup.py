@@ -22,7 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from sph.io import atomic_write_text, host, table_csv  # noqa: E402
+from sph.outputs import atomic_write_text, host, table_csv  # noqa: E402
 
 
 def timed(cmd, env):

@@ -7,7 +7,7 @@ import argparse
 import math
 from pathlib import Path
 
-from sph.io import atomic_write_text
+from sph.outputs import atomic_write_text
 from sph.jit import set_threads
 from sph.scenes import load_scene
 from sph.runner import run

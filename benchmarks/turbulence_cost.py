@@ -25,7 +25,7 @@ import sys
 import time
 from pathlib import Path
 
-from sph.io import atomic_write_text
+from sph.outputs import atomic_write_text
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"

@@ -7,12 +7,12 @@ energy rows written so far. A checkpoint belongs to one resolved scene and one v
 engine's sources: resuming with another stops with a ConfigError.
 """
 import hashlib
-import io as _io
+import io
 import json
 
 import numpy as np
 
-from .io import atomic_write_bytes, engine_hash
+from .outputs import atomic_write_bytes, engine_hash
 from .schema import ConfigError
 
 FORMAT = 1
@@ -42,7 +42,7 @@ def save(path, sim, record):
         "grid_bounds": [list(map(float, b)) for b in sim.grid_bounds],
         "record": record,
     }
-    buf = _io.BytesIO()
+    buf = io.BytesIO()
     np.savez(buf, meta=np.frombuffer(json.dumps(meta, default=_plain).encode(), dtype=np.uint8),
              **arrays)
     atomic_write_bytes(path, buf.getvalue())

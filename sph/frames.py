@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io import atomic_write_text
+from .outputs import atomic_write_text
 
 
 def _save_polydata(path, points, arrays):

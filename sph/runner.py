@@ -9,7 +9,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from . import checkpoint as ckpt
-from . import io
+from . import outputs
 from .jit import set_threads
 
 DEFAULT_CHECKPOINT_MINUTES = 5.0
@@ -163,21 +163,21 @@ def run_to_dir(scene, out, threads=None, progress=None, command=None, resume=Fal
         rows, timing, summary, sim = run(scene, progress=progress, frame_dir=out,
                                          checkpoint=path, every=every, resume=resume,
                                          stop_requested=stop)
-    io.atomic_write_text(out / "energy.csv", io.csv_text(io.ENERGY_COLUMNS, rows))
-    io.atomic_write_text(out / "timing.csv", io.csv_text(io.TIMING_COLUMNS, timing))
+    outputs.atomic_write_text(out / "energy.csv", outputs.csv_text(outputs.ENERGY_COLUMNS, rows))
+    outputs.atomic_write_text(out / "timing.csv", outputs.csv_text(outputs.TIMING_COLUMNS, timing))
     meta = {
         "scene": scene["name"],
         "method": scene["turbulence"]["method"],
         "command": command or sys.argv,
         "started": started,
         "threads": nthreads,
-        "versions": io.versions(),
-        "git_commit": io.git_commit(),
-        "engine_sources": io.engine_hash(),
-        "host": io.host(),
+        "versions": outputs.versions(),
+        "git_commit": outputs.git_commit(),
+        "engine_sources": outputs.engine_hash(),
+        "host": outputs.host(),
         **summary,
         "config": scene,
     }
-    io.atomic_write_json(out / "run.json", meta)
+    outputs.atomic_write_json(out / "run.json", meta)
     path.unlink(missing_ok=True)
     return meta

@@ -166,7 +166,7 @@ def test_pipeline_job_resumes_from_its_checkpoint(tmp_path):
     from sph.jit import set_threads
     from sph.runner import Interrupted, run
     from sph.study.plan import Run, load_run_scene
-    from sph.study.simulate import run_job
+    from sph.study.jobs import run_job
     job = Run("study", "dam_break", "velocity_correction", {"relax_factor": 0.5},
               [("scale", "ci"), ("end_time", 0.4)], "relax_factor=0.5")
     set_threads(1)

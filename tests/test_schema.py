@@ -89,3 +89,11 @@ def test_set_parses_exponent_numbers_yaml_leaves_as_strings():
     assert parse_override("solver.density_tolerance=-1e-3") == ("solver.density_tolerance", -1e-3)
     assert parse_override("scale=ci") == ("scale", "ci")
     assert parse_override("name=nan") == ("name", "nan")
+
+
+def test_every_preset_is_validated_not_only_the_chosen_one():
+    raw = copy.deepcopy(BASE)
+    raw["scales"]["paper"] = {"particle_radius": -0.01}
+    with pytest.raises(ConfigError) as e:
+        load_scene(raw, [("scale", "ci")])
+    assert str(e.value).startswith("scales.paper: particle_radius")

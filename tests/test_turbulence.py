@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sph import turbulence
-from sph.io import ENERGY_COLUMNS
+from sph.outputs import ENERGY_COLUMNS
 from sph.jit import set_threads
 from sph.operators import difference_curl
 from sph.runner import run_to_dir

@@ -158,7 +158,7 @@ def main(argv=None):
         for m in MUTATIONS:
             print(f"{m[0]:30s} {m[1]:40s} {m[5]}")
         return 0
-    from sph.io import atomic_write_text
+    from sph.outputs import atomic_write_text
     for name, path, old, new, count, what, _ in chosen:       # every anchor before any run
         found = (ROOT / path).read_text().count(old)
         if found != count:

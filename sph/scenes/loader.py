@@ -75,10 +75,8 @@ def load_scene(name, overrides=(), method=None):
     if scales:
         if scale not in scales:
             raise ConfigError(f"scale: invalid value {scale!r}; allowed: one of {', '.join(scales)}")
-        preset = scales[scale] or {}
-        if not isinstance(preset, dict):
-            raise ConfigError(f"scales.{scale}: expected a table of dotted keys")
-        for key, value in preset.items():
+        _check_presets(raw, scales, scale)
+        for key, value in (scales[scale] or {}).items():
             set_dotted(raw, key, copy.deepcopy(value))
     elif scale != "default":
         raise ConfigError(f"scale: invalid value {scale!r}; this scene has no presets (allowed: default)")
@@ -96,6 +94,26 @@ def load_scene(name, overrides=(), method=None):
     scene["turbulence"] = turbulence.own_params(scene["turbulence"])
     check_scene(scene)
     return scene
+
+
+def _check_presets(raw, scales, chosen):
+    """Every preset, not only the chosen one, gives valid keys and values (a typo in the
+    paper preset is found on the first ci run)."""
+    for name, preset in scales.items():
+        if preset is None:
+            continue
+        if not isinstance(preset, dict):
+            raise ConfigError(f"scales.{name}: expected a table of dotted keys")
+        if name == chosen:
+            continue
+        trial = copy.deepcopy(raw)
+        for key, value in preset.items():
+            set_dotted(trial, key, copy.deepcopy(value))
+        trial["scale"] = name
+        try:
+            validate(scene_schema(), trial)
+        except ConfigError as e:
+            raise ConfigError(f"scales.{name}: {e}") from None
 
 
 def check_scene(scene):

@@ -6,7 +6,7 @@ results/tables/runs.csv     one row per planned run (including ones not run): st
                             wall time, throughput, solver iterations, per-phase cost
 results/tables/surface.csv  free-surface roughness per stored frame (runs that write frames)
 """
-import io as _io
+import io
 import json
 import math
 from pathlib import Path
@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .. import io
+from .. import outputs
 from .plan import primary_of, swept_methods
 
 KEYS = ["group", "scene", "method", "label", "tag", "path"]
@@ -44,9 +44,9 @@ def read_run(results, run):
 
 
 def _write_csv(path, df):
-    buf = _io.StringIO()
+    buf = io.StringIO()
     df.to_csv(buf, index=False, float_format=None)
-    io.atomic_write_text(path, buf.getvalue())
+    outputs.atomic_write_text(path, buf.getvalue())
 
 
 def collect(plan, results, energy_out, runs_out, surface_out):
@@ -77,7 +77,7 @@ def collect(plan, results, energy_out, runs_out, surface_out):
                      "label": s["method"], "tag": "", "path": "",
                      **{k: s["params"].get(k, np.nan) for k in pkeys},
                      "status": "not_run", "reason": s["reason"]})
-    energy_cols = KEYS + pkeys + ["status"] + io.ENERGY_COLUMNS
+    energy_cols = KEYS + pkeys + ["status"] + outputs.ENERGY_COLUMNS
     etab = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=energy_cols)
     _write_csv(energy_out, etab[energy_cols])
     _write_csv(runs_out, pd.DataFrame(rows))

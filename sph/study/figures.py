@@ -3,7 +3,7 @@
 Each function takes the plan, the collected tables and an output path; a figure whose
 runs are missing still gets a PNG that says what is missing, so the report never breaks.
 """
-import io as _io
+import io
 import math
 
 import matplotlib
@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from .. import io  # noqa: E402
+from .. import outputs  # noqa: E402
 from .plan import (color_of, compare_runs, grid_series, label_of, primary_of,  # noqa: E402
                    swept_methods)
 
@@ -28,10 +28,10 @@ def use_style(path):
 
 
 def save(fig, path, dpi=None):
-    buf = _io.BytesIO()
+    buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     plt.close(fig)
-    io.atomic_write_bytes(path, buf.getvalue())
+    outputs.atomic_write_bytes(path, buf.getvalue())
 
 
 def _runs(etab):

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .. import io
+from .. import outputs
 
 COMPARED = ["kinetic_energy", "potential_energy", "enstrophy", "rotational_energy"]
 
@@ -26,7 +26,7 @@ def write_references(plan, results, ref_dir):
         meta0 = meta0 or meta
         name = f"{run.scene}/{run.method}" + ("" if run.tag == "baseline" else f"__{run.tag}") \
             + ".csv"
-        io.atomic_write_bytes(ref_dir / name, (src / "energy.csv").read_bytes())
+        outputs.atomic_write_bytes(ref_dir / name, (src / "energy.csv").read_bytes())
         entries.append({"file": name, "scene": run.scene, "method": run.method,
                         "params": run.params, "overrides": [list(kv) for kv in run.overrides],
                         "status": meta.get("status"), "steps": meta.get("steps"),
@@ -35,15 +35,15 @@ def write_references(plan, results, ref_dir):
         "about": "Energy curves of the ci-scale scenes; remade by `snakemake --cores 2 "
                  "update_references`, checked by tests/test_regression_energy.py",
         "made": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-        "git_commit": (meta0 or {}).get("git_commit", io.git_commit()),
-        "versions": (meta0 or {}).get("versions", io.versions()),
-        "host": (meta0 or {}).get("host", io.host()),
+        "git_commit": (meta0 or {}).get("git_commit", outputs.git_commit()),
+        "versions": (meta0 or {}).get("versions", outputs.versions()),
+        "host": (meta0 or {}).get("host", outputs.host()),
         "compared_columns": COMPARED,
         "curves": entries,
         "missing": [{"scene": s["scene"], "method": s["method"], "params": s["params"],
                      "reason": s["reason"]} for s in plan.skipped if s["group"] == "reference"],
     }
-    io.atomic_write_json(ref_dir / "manifest.json", manifest)
+    outputs.atomic_write_json(ref_dir / "manifest.json", manifest)
     return manifest
 
 

@@ -6,7 +6,7 @@ another (`python -m sph.study.render JOB.json PANEL_DIR`), and composes the pane
 with matplotlib. Any failure (probe crash, render crash, timeout, no frames) gives a
 placeholder PNG that states the reason, and a status JSON the report reads.
 """
-import io as _io
+import io
 import json
 import math
 import os
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import io
+from .. import outputs
 from .collect import frame_list
 from .plan import compare_runs, grid_series, label_of, primary_of, swept_methods
 
@@ -145,10 +145,10 @@ def resolve(rows, results):
 
 def _save_fig(fig, path):
     import matplotlib.pyplot as plt
-    buf = _io.BytesIO()
+    buf = io.BytesIO()
     fig.savefig(buf, format="png")
     plt.close(fig)
-    io.atomic_write_bytes(path, buf.getvalue())
+    outputs.atomic_write_bytes(path, buf.getvalue())
 
 
 def placeholder(out_png, title, reason):
@@ -210,7 +210,7 @@ def render_figure(which, plan, results, out_png, out_json, theme=None):
     def give_up(reason):
         placeholder(out_png, title.split(":")[0], reason)
         status.update(reason=reason, seconds=round(time.perf_counter() - t0, 2))
-        io.atomic_write_json(out_json, status)
+        outputs.atomic_write_json(out_json, status)
         return status
 
     if not cfg["enabled"]:
@@ -245,7 +245,7 @@ def render_figure(which, plan, results, out_png, out_json, theme=None):
                   missing=[p["title"] + ": " + p["note"] for row in rows for p in row
                            if p.get("note")],
                   clim=done["clim"], seconds=round(time.perf_counter() - t0, 2))
-    io.atomic_write_json(out_json, status)
+    outputs.atomic_write_json(out_json, status)
     return status
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from .. import io
+from .. import outputs
 
 CAPTIONS = {
     "figure1": "Figure 1 equivalent: the hemisphere tunnel at one time; one row per method "
@@ -80,7 +80,7 @@ def build_context(plan, tables, figures, renders, claims_json, config_text):
     counts = study["status"].value_counts().to_dict()
     return {
         "generated": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
-        "git_commit": io.git_commit(),
+        "git_commit": outputs.git_commit(),
         "run_commits": commits,
         "versions": package_versions(),
         "claims": claims,
@@ -109,5 +109,5 @@ def write_report(plan, template, tables, figures, renders, claims_json, out):
     config_text = yaml.safe_dump(plan.config, sort_keys=False, allow_unicode=True)
     ctx = build_context(plan, tables, figures, renders, claims_json, config_text)
     html = env.get_template(template.name).render(**ctx)
-    io.atomic_write_text(out, html)
+    outputs.atomic_write_text(out, html)
     return ctx

@@ -7,7 +7,7 @@ from snakemake.exceptions import WorkflowError
 
 sys.path.insert(0, str(workflow.basedir))  # the sph package beside the Snakefile
 
-from sph.io import engine_hash  # noqa: E402
+from sph.outputs import engine_hash  # noqa: E402
 from sph.schema import ConfigError  # noqa: E402
 from sph.scenes.loader import SCENES_DIR  # noqa: E402
 from sph.study.plan import validate_config  # noqa: E402

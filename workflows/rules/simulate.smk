@@ -18,4 +18,4 @@ rule simulate:
     log:
         f"logs/simulate/{{run}}.log",
     script:
-        "../scripts/simulate.py"
+        "../scripts/run_job.py"

@@ -1,5 +1,5 @@
 """Snakemake script of rule claims: judge the paper's claims (sph.study.claims)."""
-from sph import io
+from sph import outputs
 from sph.study import script_setup
 from sph.study.claims import evaluate_files
 
@@ -8,4 +8,4 @@ i = snakemake.input  # noqa: F821
 claims = evaluate_files(plan, i.energy, i.runs, i.surface, "results")
 for c in claims:
     print(f"claim {c['id']}: {c['verdict']}: {c['evidence']}")
-io.atomic_write_json(snakemake.output[0], claims)  # noqa: F821
+outputs.atomic_write_json(snakemake.output[0], claims)  # noqa: F821

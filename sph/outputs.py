@@ -73,8 +73,8 @@ def csv_text(columns, rows):
 def table_csv(rows, columns=None):
     """CSV text of dict rows (columns: the first row's keys; other keys are left out)."""
     import csv
-    import io as _io
-    buf = _io.StringIO()
+    import io
+    buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=columns or list(rows[0]), extrasaction="ignore",
                        lineterminator="\n")
     w.writeheader()

@@ -1,8 +1,8 @@
-"""Snakemake script of rule simulate: one run, written atomically (sph.study.simulate)."""
+"""Snakemake script of rule simulate: one run, written atomically (sph.study.jobs)."""
 from pathlib import Path
 
 from sph.study import script_setup
-from sph.study.simulate import run_job
+from sph.study.jobs import run_job
 
 script_setup(snakemake)  # noqa: F821  (log, Numba threads)
 run_job(snakemake.params.run, Path(snakemake.output.meta).parent,  # noqa: F821
