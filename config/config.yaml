@@ -27,6 +27,7 @@ grid:                     # per method, each turbulence key's values; the runs a
     params:
       relax_factor: [0.2, 0.4, 0.6]          # α, eq. 7
       profile: [free_vortex]                # eq. 10 profile (docs/methods.md §3, ambiguity A)
+      reading: [restore, increment]         # eq. 8's sign (ambiguity B): claims judged per reading
   - method: micropolar
     params:
       transfer_coefficient: [0.2, 0.4, 0.6]  # ν_t (ζ and Θ⁻¹ at the scene's defaults)
@@ -34,14 +35,17 @@ grid:                     # per method, each turbulence key's values; the runs a
 extra_runs:               # single runs beyond the grid
   - scene: falling_blocks               # the printed eq. 10 against the free-vortex reading
     method: velocity_correction
-    params: {relax_factor: 0.4, profile: literal}
+    params: {relax_factor: 0.4, profile: literal, reading: restore}
+  - scene: hemisphere_tunnel            # control: MP without its wall terms (the reference
+    method: micropolar                  # code since 2023)
+    params: {transfer_coefficient: 0.2, boundary_terms: false}
 
 figures:
   tunnel_scene: hemisphere_tunnel       # Figure 1, claims 2-3
   blocks_scene: falling_blocks          # Figures 4-5, claims 4-5, the VC profile comparison
   compare:                              # the runs Figures 4-5 compare with none: the pair the
-    velocity_correction: {relax_factor: 0.4, profile: free_vortex}   # paper calls equally
-    micropolar: {transfer_coefficient: 0.2}                           # violent (claim 3)
+    velocity_correction: {relax_factor: 0.4, profile: free_vortex, reading: restore}  # paper calls equally
+    micropolar: {transfer_coefficient: 0.2, boundary_terms: true}     # violent (claim 3)
   profiles_relax_factor: 0.4            # α of the free_vortex / literal comparison
   dpi: 110
 

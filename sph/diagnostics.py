@@ -6,15 +6,16 @@ from .operators import difference_curl, serial_sum
 
 
 @pnjit
-def particle_energies(n, mass, x, v, curl, omega, has_omega, radius, gravity, ke, pe, ens, rot):
-    """½m|v|², −m g·x, ½m|∇×v|², ½m r²|ω|² per particle."""
+def particle_energies(n, mass, x, v, curl, omega, has_omega, inertia, gravity, ke, pe, ens, rot):
+    """½m|v|², −m g·x, ½m|∇×v|², ½m I|ω|² per particle (I: the method's rotational inertia
+    per unit mass, m²)."""
     for i in prange(n):
         ke[i] = 0.5 * mass * (v[i, 0] ** 2 + v[i, 1] ** 2 + v[i, 2] ** 2)
         pe[i] = -mass * (gravity[0] * x[i, 0] + gravity[1] * x[i, 1] + gravity[2] * x[i, 2])
         ens[i] = 0.5 * mass * (curl[i, 0] ** 2 + curl[i, 1] ** 2 + curl[i, 2] ** 2)
         if has_omega:
-            rot[i] = 0.5 * mass * radius * radius * (omega[i, 0] ** 2 + omega[i, 1] ** 2
-                                                     + omega[i, 2] ** 2)
+            rot[i] = 0.5 * mass * inertia * (omega[i, 0] ** 2 + omega[i, 1] ** 2
+                                             + omega[i, 2] ** 2)
         else:
             rot[i] = 0.0
 
@@ -29,15 +30,17 @@ def serial_max_speed(n, v):
     return np.sqrt(m)
 
 
-def energies(st, omega):
-    """Dict of the energy columns of energy.csv for the current state."""
+def energies(st, omega, inertia=0.0):
+    """Dict of the energy columns of energy.csv for the current state (neighbour lists and
+    densities of the current positions); omega: the method's ω or None, inertia its
+    rotational inertia per unit mass (m²)."""
     n = st.n
     ff, fb = st.ff, st.fb
     difference_curl(n, st.mass, st.rho, st.v, ff.start, ff.index, ff.grad, False, st.density0,
                     st.vol_b, st.v_b, fb.start, fb.index, fb.grad, st.curl)
     has = omega is not None
     om = omega if has else st.curl
-    particle_energies(n, st.mass, st.x, st.v, st.curl, om, has, st.radius, st.gravity,
+    particle_energies(n, st.mass, st.x, st.v, st.curl, om, has, inertia, st.gravity,
                       st.tmp[0], st.tmp[1], st.tmp[2], st.tmp[3])
     return {
         "kinetic_energy": serial_sum(st.tmp[0], n),
@@ -47,3 +50,49 @@ def energies(st, omega):
         "max_speed": float(serial_max_speed(n, st.v)),
         "mean_neighbors": serial_sum(st.n_neighbors.astype(np.float64), n) / max(n, 1),
     }
+
+
+def energy_budget(sim, steps):
+    """Step sim `steps` times, phase by phase, and account for the change of the fluid's
+    kinetic energy (J) per stage: the divergence-free solve; the turbulence method's direct
+    change of v (VC); the prediction v* = v + Δt a, split into the work W = Σ m v·a Δt of
+    gravity, of the method's force (MP) and of viscosity plus its quadratic rest Σ ½m|Δt a|²;
+    and the density solve. For runs without emission or outflow. Returns the sums, the
+    initial and final energies, and `unaccounted` = total change − the sum of the parts."""
+    st = sim.st
+    parts = ("divergence_solve", "turbulence_direct", "work_gravity", "work_turbulence",
+             "work_viscosity", "prediction_rest", "density_solve")
+    out = dict.fromkeys(parts, 0.0)
+
+    def kinetic():
+        return serial_sum(0.5 * st.mass * (st.v[:st.n] ** 2).sum(axis=1), st.n)
+
+    def work(a):
+        return serial_sum(st.mass * st.dt * (st.v[:st.n] * a).sum(axis=1), st.n)
+
+    measured = {"divergence_solve": "divergence_solve", "turbulence": "turbulence_direct",
+                "density_solve": "density_solve", "predict_velocity": "prediction_rest"}
+    e0 = kinetic()
+    for _ in range(steps):
+        accel = {}
+        for name, phase in sim.phase_list:
+            before = kinetic() if name in measured else None
+            a_before = st.a[:st.n].copy() if name in ("turbulence", "viscosity") else None
+            if name == "predict_velocity":
+                w = (work(np.broadcast_to(st.gravity, (st.n, 3))), work(accel["turbulence"]),
+                     work(accel["viscosity"]))
+                out["work_gravity"] += w[0]
+                out["work_turbulence"] += w[1]
+                out["work_viscosity"] += w[2]
+                before += sum(w)             # the rest is what the works do not explain
+            phase()
+            if a_before is not None:
+                accel[name] = st.a[:st.n] - a_before
+            if before is not None:
+                out[measured[name]] += kinetic() - before
+        sim.step_count += 1
+    out["initial"] = e0
+    out["final"] = kinetic()
+    out["total"] = out["final"] - e0
+    out["unaccounted"] = out["total"] - sum(out[k] for k in parts)
+    return out

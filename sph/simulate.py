@@ -93,16 +93,35 @@ class Simulation:
         self.domain = guards.fluid_domain(self.st, self.removal)
         self.neighbor_search()
         self.compute_density()
+        self.model.start(self.st)
         self.st.dt = self.time_step()
 
     # --- phases ----------------------------------------------------------------------
-    def neighbor_search(self):
+    def neighbors(self):
+        """Neighbour lists for the current positions, unless an output row already built them
+        (positions have not moved since: the search would sort and list the same); the
+        position guard runs either way."""
+        if self.lists_current:
+            lo, hi = self.fluid_bounds()
+            guards.check_positions(lo, hi, self.domain)
+        else:
+            self.neighbor_search()
+
+    def fluid_bounds(self):
         st = self.st
-        h = st.support
         lo = np.full(3, np.inf)
         hi = np.full(3, -np.inf)
         bounding_box(st.x, st.n, lo, hi)
-        guards.check_positions(lo, hi, self.domain)
+        return lo, hi
+
+    def neighbor_search(self, check=True):
+        """Grid, cell-ordered fluid arrays and both neighbour lists. check: the position guard
+        first (an output row of a state that just left the domain is still written)."""
+        st = self.st
+        h = st.support
+        lo, hi = self.fluid_bounds()
+        if check:
+            guards.check_positions(lo, hi, self.domain)
         moving = bool(self.falling)
         g = self.grid
         if g is None or np.any(lo < g.origin) or np.any(hi >= g.origin + g.cell * g.dims):
@@ -241,6 +260,7 @@ class Simulation:
             e = self.emitter
             kinematic_inflow(st.n, st.x, st.v, st.warm_div, st.warm_density, e.origin, e.hi, e.speed)
         advance_position(st.n, st.x, st.v, st.dt, st.periodic, st.period_lo, st.period)
+        self.lists_current = False                 # the lists describe the old positions
         st.time += st.dt
         self.falling.update(st, st.time)
         remove_outflow(self)
@@ -250,7 +270,7 @@ class Simulation:
     # --- one step --------------------------------------------------------------------
     def phases(self):
         """(name, phase) pairs of one step, in order; the names are PHASES' first entries."""
-        return [("neighbors", self.neighbor_search), ("density", self.compute_density),
+        return [("neighbors", self.neighbors), ("density", self.compute_density),
                 ("factors", self.compute_factors), ("divergence_solve", self.divergence_solve),
                 ("gravity", self.gravity), ("turbulence", self.turbulence),
                 ("viscosity", self.viscosity), ("time_step", self.update_time_step),
@@ -267,9 +287,10 @@ class Simulation:
         self.step_count += 1
 
     def refresh_lists(self):
-        """Neighbour lists and densities for output after particles were emitted or removed."""
+        """Neighbour lists and densities of the current positions, for an output row: every
+        column then comes from one consistent state (the next step reuses the lists)."""
         if not self.lists_current:
-            self.neighbor_search()
+            self.neighbor_search(check=False)
             self.compute_density()
 
     def row(self):
@@ -277,7 +298,7 @@ class Simulation:
         st = self.st
         t0 = time.perf_counter()
         self.refresh_lists()
-        e = diagnostics.energies(st, self.model.omega)
+        e = diagnostics.energies(st, self.model.omega, self.model.rotational_inertia(st))
         self.timers["diagnostics"] += time.perf_counter() - t0
         row = {"time": st.time, "n_fluid": st.n, "n_emitted": self.n_emitted,
                "n_removed": self.n_removed, "dt": st.dt}

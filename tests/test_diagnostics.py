@@ -7,20 +7,20 @@ from sph.simulate import Simulation
 
 
 def test_particle_energies_on_synthetic_arrays():
-    """½m|v|², −m g·x, ½m|∇×v|², ½m r²|ω|² per particle, each against its formula."""
+    """½m|v|², −m g·x, ½m|∇×v|², ½m I|ω|² per particle, each against its formula."""
     rng = np.random.default_rng(2)
     n, mass, radius = 37, 0.125, 0.05
     x, v, curl, omega = (rng.normal(size=(n, 3)) for _ in range(4))
     g = np.array([0.3, -9.81, 0.1])
     out = [np.zeros(n) for _ in range(4)]
-    diagnostics.particle_energies(n, mass, x, v, curl, omega, True, radius, g, *out)
+    diagnostics.particle_energies(n, mass, x, v, curl, omega, True, radius ** 2, g, *out)
     ke, pe, ens, rot = out
     np.testing.assert_allclose(ke, 0.5 * mass * (v ** 2).sum(axis=1), rtol=1e-14)
     np.testing.assert_allclose(pe, -mass * x @ g, rtol=1e-14)
     np.testing.assert_allclose(ens, 0.5 * mass * (curl ** 2).sum(axis=1), rtol=1e-14)
     np.testing.assert_allclose(rot, 0.5 * mass * radius ** 2 * (omega ** 2).sum(axis=1),
                                rtol=1e-14)
-    diagnostics.particle_energies(n, mass, x, v, curl, omega, False, radius, g, *out)
+    diagnostics.particle_energies(n, mass, x, v, curl, omega, False, radius ** 2, g, *out)
     assert np.all(out[3] == 0.0)                    # a method without ω stores no spin
 
 
@@ -51,3 +51,23 @@ def test_energy_row_of_a_rigid_rotation():
     assert abs(np.linalg.norm(curl[free], axis=1).mean() / (2 * np.linalg.norm(omega)) - 1) < 0.05
     assert e["rotational_energy"] == 0.0
     assert e["mean_neighbors"] == st.n_neighbors[:n].mean()
+
+
+def test_rows_come_from_one_consistent_state():
+    """A row of energy.csv is computed from the positions, neighbour lists and densities of
+    the same instant: after a step (particles moved), the row equals one computed from lists
+    built afresh, and differs from one on the step's own, now stale, lists (which the engine
+    once used: the enstrophy moved by ~2 %)."""
+    sim = Simulation(load_scene("dam_break", [("scale", "ci")]))
+    for _ in range(30):
+        sim.step()
+    st = sim.st
+    stale = diagnostics.energies(st, None)["enstrophy"]
+    row = sim.row()
+    sim.lists_current = False
+    sim.neighbor_search()
+    sim.compute_density()
+    fresh = diagnostics.energies(st, None)
+    assert row["enstrophy"] == fresh["enstrophy"]
+    assert row["kinetic_energy"] == fresh["kinetic_energy"]
+    assert abs(stale - fresh["enstrophy"]) > 1e-4 * fresh["enstrophy"]

@@ -110,7 +110,8 @@ def cached_scene_files():
 
 def test_default_config_is_valid():
     plan = validate_config(copy.deepcopy(BASE))
-    assert len(plan.study()) == 15 and not plan.skipped
+    # 2 scenes × (none + VC 3 α × 2 readings + MP 3 ν_t) + 2 extra runs
+    assert len(plan.study()) == 22 and not plan.skipped
 
 
 @settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -66,7 +66,7 @@ def naive_scatter(x, delta_omega, r, h, free_vortex, period=None):
 
 
 # --- small particle sets ---------------------------------------------------------------------
-def block(r=0.02, L=0.6, velocity="rigid_rotation", periodic=False):
+def block(r=0.02, L=0.6, velocity="rigid_rotation", periodic=False, turbulence=None):
     """A free cube of fluid (no walls, no gravity), lattice centred in [0, L]³."""
     c = 0.5 * L
     scene = {
@@ -77,6 +77,8 @@ def block(r=0.02, L=0.6, velocity="rigid_rotation", periodic=False):
         "initial_velocity": {"type": velocity, "angular_velocity": OMEGA.tolist(),
                              "center": [c, c, c]},
     }
+    if turbulence:
+        scene["turbulence"] = turbulence
     return Simulation(load_scene(scene))
 
 
@@ -413,3 +415,62 @@ def test_vc_curl_ignores_walls():
     vc.apply(st)
     assert np.abs(vc.curl[:n]).max() <= 1e-12 * np.linalg.norm(u) / st.spacing
     assert np.abs(st.v[:n] - u).max() <= 1e-12
+
+
+# --- the readings of eq. 8, ω(0), MP's energy ------------------------------------------------
+def test_vc_readings_on_a_periodic_shear_mode_follow_the_linear_prediction():
+    """A steady force on the longest shear mode of a periodic lattice, VC after it each step:
+    ½∇×v grows by 1/(1 + β) of the force's own growth under restore (it damps) and 1/(1 − β)
+    under increment (it amplifies), β the mode's curl response to eqs. 9–10 measured on the
+    same lattice; independent of α (docs/methods.md §3). Measured: β = 0.0421 (free vortex,
+    32 spacings per period), 0.9596 and 1.0439, equal to the prediction to 5 digits."""
+    from sph.study.readings import _lattice, curl_response, shear_response
+    st = _lattice()
+    # literal's increment reading is unstable at any α (grid modes with β > 1: 9.18 at λ = 4d)
+    # and its restore reading for α > 2/(1 + 9.18) = 0.196
+    for profile, alphas, readings in (("free_vortex", (0.2, 0.6), ("restore", "increment")),
+                                      ("literal", (0.15,), ("restore",))):
+        beta = curl_response(st, profile, 1)
+        assert 0.0 < beta < 1.0
+        for reading in readings:
+            sign = 1.0 if reading == "restore" else -1.0
+            for a in alphas:
+                measured = shear_response(st, profile, reading, a)
+                assert measured == pytest.approx(1.0 / (1.0 + sign * beta), rel=1e-4), \
+                    (profile, reading, a)
+    none = shear_response(st, "free_vortex", "restore", 0.0)
+    assert none == pytest.approx(1.0, rel=1e-12)                  # α = 0: the force alone
+
+
+def test_vc_initial_omega_vorticity_is_the_rigid_rotation():
+    """initial_omega: vorticity starts ω at ½∇×v: Ω within 5 % inside a rigidly rotating
+    block; zero (the default) starts at 0."""
+    for start, expect in (("vorticity", OMEGA), ("zero", 0.0 * OMEGA)):
+        sim = block(turbulence={"method": "vc", "initial_omega": start})
+        st = sim.st
+        inner = interior(st)
+        assert inner.sum() > 1000
+        err = np.linalg.norm(sim.model.omega[:st.n][inner] - expect, axis=1)
+        assert err.max() <= 0.05 * np.linalg.norm(OMEGA), start
+
+
+def test_micropolar_energy_budget_closes_and_its_force_does_the_work():
+    """The per-stage kinetic-energy budget of a rotating cylinder (0.5 s) closes to 1e-9 of
+    E0, the prediction's change is the work of its accelerations to 10 %, and MP's gain over
+    SSPH comes from the work of its ν_t∇×ω force (measured: +9.58 J on E0 = 34.6 J, MP's total
+    +3.28 J against none's −5.27 J)."""
+    from sph.diagnostics import energy_budget
+    from sph.simulate import Simulation
+    totals = {}
+    for method, over in (("none", []), ("mp", [("turbulence.transfer_coefficient", 0.2)])):
+        sim = Simulation(load_scene("rotating_cylinder", [("scale", "ci")] + over, method=method))
+        b = energy_budget(sim, 100)
+        works = abs(b["work_gravity"]) + abs(b["work_turbulence"]) + abs(b["work_viscosity"])
+        assert abs(b["unaccounted"]) <= 1e-9 * b["initial"]
+        # the rest is Σ ½m|Δt a|² ≥ 0, small beside the works (measured 6 % none, 1.2 % MP)
+        assert -1e-12 * b["initial"] <= b["prediction_rest"] <= 0.1 * works
+        totals[method] = b
+    mp, none = totals["mp"], totals["none"]
+    assert none["work_turbulence"] == 0.0
+    gain = mp["total"] - none["total"]
+    assert gain > 0 and mp["work_turbulence"] >= 0.8 * gain

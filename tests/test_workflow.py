@@ -282,8 +282,9 @@ def test_default_and_paper_studies_plan(tmp_path, configfile):
     res = snakemake(tmp_path, *args)
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-3000:]
-    # 2 scenes × (none + 3 VC + 3 MP) + the literal profile + 3 identity + 3 radius runs
-    assert re.search(r"simulate\s+21\b", out)
+    # 2 scenes × (none + 3 VC × 2 readings + 3 MP) + the literal profile + MP without wall
+    # terms + 3 identity + 3 radius runs
+    assert re.search(r"simulate\s+28\b", out)
 
 
 # --- the claims, on synthetic curves ------------------------------------------------------

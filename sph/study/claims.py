@@ -5,13 +5,15 @@ on. The thresholds are the config's `claims` table (defaults in the workflow sch
 made of several parts does not hold if any measured part fails, and is not measurable if a
 part could not be measured and none failed.
 """
+import copy
+import dataclasses
 import math
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .plan import compared_run, fmt_value, grid_series, label_of, primary_of, swept_methods
+from .plan import compared_run, fmt_value, param_value, grid_series, label_of, primary_of, swept_methods
 
 # the paper's claims 3-6 are about these two methods (registry names)
 MP, VC = "micropolar", "velocity_correction"
@@ -97,16 +99,53 @@ def fmt(x, digits=3):
     return f"{x:.{digits}g}"
 
 
-def evaluate(plan, energy, runs, surface, results):
+def vc_readings(plan):
+    """The readings of eq. 8 among the study's VC runs, the compared one first; [None] when
+    the runs do not name one (every claim is then judged once)."""
+    compared = plan.config["figures"]["compare"].get(VC, {}).get("reading")
+    found = []
+    for r in plan.study():
+        reading = r.params.get("reading") if r.method == VC else None
+        if reading is not None and reading not in found:
+            found.append(reading)
+    if not found:
+        return [None]
+    if compared is None:
+        compared = param_value(next(r for r in plan.study() if r.method == VC), "reading")
+    return sorted(found, key=lambda x: (x != compared, found.index(x)))
+
+
+def _judge(plan, energy, runs, surface, results):
     data = Data(plan, energy, runs, surface, results)
     cfg = plan.config
-    judged = [claim1(data), claim2(data, cfg), claim3(data, cfg), claim4(data, cfg),
-              claim5(data, cfg), claim6(data, cfg), claim7(data, cfg)]
+    return [claim1(data), claim2(data, cfg), claim3(data, cfg), claim4(data, cfg),
+            claim5(data, cfg), claim6(data, cfg), claim7(data, cfg)]
+
+
+def evaluate(plan, energy, runs, surface, results):
+    """Every claim, judged once per reading of eq. 8 that the study ran (the VC runs of
+    figures, grids and claims 2–5 are then those of that reading); the top-level verdict is
+    the compared reading's (figures.compare)."""
+    per_reading = []
+    for reading in vc_readings(plan):
+        p = plan
+        if reading is not None:
+            cfg = copy.deepcopy(plan.config)
+            cfg["figures"]["compare"].setdefault(VC, {})["reading"] = reading
+            p = dataclasses.replace(plan, config=cfg)
+        per_reading.append((reading, _judge(p, energy, runs, surface, results)))
     out = []
-    for n, parts in enumerate(judged, start=1):
+    for n in range(1, len(CLAIMS) + 1):
+        entries = []
+        for reading, judged in per_reading:
+            parts = judged[n - 1]
+            entries.append({"reading": reading, "verdict": combine(parts), "parts": parts,
+                            "evidence": "; ".join(f"{p['name']}: {p['evidence']}"
+                                                  for p in parts)})
+        first = entries[0]
         out.append({"id": n, "claim": CLAIMS[n][0], "figure": CLAIMS[n][1],
-                    "verdict": combine(parts), "parts": parts,
-                    "evidence": "; ".join(f"{p['name']}: {p['evidence']}" for p in parts)})
+                    "verdict": first["verdict"], "parts": first["parts"],
+                    "evidence": first["evidence"], "readings": entries})
     return out
 
 

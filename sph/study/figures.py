@@ -132,8 +132,10 @@ def profiles(plan, etab, runs_tab, out, dpi=None):
     scene = plan.config["figures"]["blocks_scene"]
     alpha = plan.config["figures"]["profiles_relax_factor"]
     series, status = _runs(etab), _status(runs_tab)
+    reading = plan.config["figures"]["compare"].get("velocity_correction", {}).get("reading")
+    pin = {"reading": reading} if reading else {}
     runs = [plan.baseline(scene)] + [plan.find("study", scene, "velocity_correction",
-                                               relax_factor=alpha, profile=p)
+                                               relax_factor=alpha, profile=p, **pin)
                                      for p in ("free_vortex", "literal")]
     fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.4))
     styles = ["-", "-", "--"]

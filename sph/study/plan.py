@@ -108,7 +108,7 @@ def run_label(method, params):
     parts = []
     if key in params:
         parts.append(f"{sym}={fmt_value(params[key])}")
-    rest = [fmt_value(v) if k == "profile" else f"{k}={fmt_value(v)}"
+    rest = [fmt_value(v) if isinstance(v, str) else f"{k}={fmt_value(v)}"
             for k, v in sorted(params.items()) if k != key]
     text = name + (" " + " ".join(parts) if parts else "")
     if rest:
@@ -143,15 +143,26 @@ class Plan:
         return [r for r in self.runs.values() if r.group == name]
 
     def find(self, group, scene, method, **params):
-        """The run of group/scene/method whose params include the given ones (first match)."""
+        """The run of group/scene/method whose params (a param it does not give: the method's
+        default) equal the given ones (first match)."""
         for r in self.runs.values():
             if r.group == group and r.scene == scene and r.method == method and \
-                    all(_same(r.params.get(k), v) for k, v in params.items()):
+                    all(_same(param_value(r, k), v) for k, v in params.items()):
                 return r
         return None
 
     def baseline(self, scene, group="study"):
         return self.find(group, scene, "none")
+
+
+def param_value(run, key):
+    """A run's turbulence parameter: its own value, else the method's default (None if the
+    method has no such parameter or is not registered)."""
+    if key in run.params:
+        return run.params[key]
+    cls = _method_class(run.method)
+    spec = cls.PARAMS.get(key) if cls else None
+    return spec.default if spec is not None else None
 
 
 def _same(a, b):
@@ -361,7 +372,7 @@ def grid_series(plan, scene, method, fixed=None):
         out.append((0.0, base))
     for r in plan.study(scene):
         if r.method == method and key in r.params and \
-                all(_same(r.params.get(k), v) for k, v in fixed.items()):
+                all(_same(param_value(r, k), v) for k, v in fixed.items()):
             out.append((float(r.params[key]), r))
     out.sort(key=lambda t: t[0])
     return out

@@ -64,7 +64,40 @@ def _cell(v):
     return v
 
 
-def build_context(plan, tables, figures, renders, claims_json, config_text):
+def readings_text(rows):
+    """The report's paragraph on VC's two readings of eq. 8, with the shear-mode numbers."""
+    text = ("Eq. 8 can be read two ways (docs/methods.md §3, ambiguity B), and the study ran VC "
+            "under both: restore, δω = α(ω_old − ½∇×v), hands back the spin the flow lost and "
+            "damps every change of vorticity; increment, δω = ω_new − ω_old, amplifies it. Each "
+            "claim is judged under each reading (claims 1, 6 and 7 do not depend on it). VC acts "
+            "once per step, MP per unit time, so VC's effect depends on Δt (the CFL factor).")
+    if not rows:
+        return text
+    a = rows[0]["relax_factor"]
+    fv = {r["reading"]: r for r in rows if r["profile"] == "free_vortex" and r["relax_factor"] == a}
+    lit = {r["reading"]: r for r in rows if r["profile"] == "literal" and r["relax_factor"] == a}
+    if set(fv) != {"restore", "increment"} or set(lit) != {"restore", "increment"}:
+        return text
+
+    def limit(r):
+        return f"α < {r['alpha_limit']:.3g}" if r["alpha_limit"] > 0 else "no α > 0"
+
+    return text + (
+        f" On a periodic shear mode of the ci Taylor–Green lattice "
+        f"({fv['restore']['spacing_per_period']:.0f} spacings per period, free-vortex profile, "
+        f"α = {a:g}), ½∇×v grows per step by {fv['restore']['measured']:.4f} (restore) and "
+        f"{fv['increment']['measured']:.4f} (increment) of what the forcing alone gives, "
+        f"against the linear prediction 1/(1 ± β) = {fv['restore']['predicted']:.4f} and "
+        f"{fv['increment']['predicted']:.4f} (β = {fv['restore']['beta']:.4f}), the same for "
+        f"every α. Linearly stable: restore for {limit(fv['restore'])}, increment for "
+        f"{limit(fv['increment'])} (largest β over the lattice's modes "
+        f"{fv['restore']['beta_max']:.3g}: a grid-scale mode grows under increment, slowly "
+        f"unless it is excited); with the literal profile (β = {lit['restore']['beta']:.3g}, "
+        f"largest {lit['restore']['beta_max']:.3g}) restore for {limit(lit['restore'])}, "
+        f"increment for {limit(lit['increment'])}.")
+
+
+def build_context(plan, tables, figures, renders, claims_json, config_text, readings_json=None):
     runs = pd.read_csv(tables["runs"])
     claims = json.loads(Path(claims_json).read_text())
     study = runs[runs["group"] == "study"]
@@ -84,6 +117,8 @@ def build_context(plan, tables, figures, renders, claims_json, config_text):
         "run_commits": commits,
         "versions": package_versions(),
         "claims": claims,
+        "readings_text": readings_text(json.loads(Path(readings_json).read_text())
+                                       if readings_json else []),
         "figures": {k: {"src": data_uri(v), "caption": CAPTIONS.get(k.split("__")[0], "")}
                     for k, v in figures.items()},
         "renders": rend,
@@ -100,14 +135,14 @@ def build_context(plan, tables, figures, renders, claims_json, config_text):
     }
 
 
-def write_report(plan, template, tables, figures, renders, claims_json, out):
+def write_report(plan, template, tables, figures, renders, claims_json, out, readings_json=None):
     import jinja2
     template = Path(template)
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(template.parent)),
                              autoescape=jinja2.select_autoescape(["html", "j2"]),
                              undefined=jinja2.StrictUndefined)
     config_text = yaml.safe_dump(plan.config, sort_keys=False, allow_unicode=True)
-    ctx = build_context(plan, tables, figures, renders, claims_json, config_text)
+    ctx = build_context(plan, tables, figures, renders, claims_json, config_text, readings_json)
     html = env.get_template(template.name).render(**ctx)
     outputs.atomic_write_text(out, html)
     return ctx

@@ -16,10 +16,19 @@ class TurbulenceModel:
     has_omega = False
 
     def __init__(self, params, capacity):
-        self.params = params
+        """params: the method's parameters (a missing one takes its default)."""
+        self.params = {**{k: spec.default for k, spec in self.PARAMS.items()}, **params}
         self.omega = None
         for f in self.FIELDS:
             setattr(self, f.name, f.allocate(capacity))
 
+    def start(self, st):
+        """Once, after the first neighbour search and densities of a new run (not on resume)."""
+
     def apply(self, st):
         """Non-pressure stage, before viscosity: may add to st.a and change st.v / own state."""
+
+    def rotational_inertia(self, st):
+        """Moment of inertia per unit mass (m²) of a particle's ω in rotational_energy:
+        ½ m I |ω|². Default r², the spin of the particle's own size."""
+        return st.radius * st.radius

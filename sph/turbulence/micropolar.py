@@ -95,6 +95,9 @@ class Micropolar(TurbulenceModel):
         "angular_viscosity": Key("float", 0.1, "MP angular viscosity ζ", lo=0.0),
         "inverse_inertia": Key("float", 0.5, "MP inverse micro-inertia Θ⁻¹", lo=0.0,
                                lo_open=True),
+        "boundary_terms": Key("bool", True, "MP's curl and ν_t∇×ω include the walls as no-slip "
+                              "(v_b, ω_b = 0), as the 2019–2022 reference code; false: fluid "
+                              "neighbours only (the reference since 2023)"),
     }
 
     FIELDS = [
@@ -106,10 +109,15 @@ class Micropolar(TurbulenceModel):
 
     def __init__(self, params, capacity):
         super().__init__(params, capacity)
-        self.transfer_coefficient = float(params["transfer_coefficient"])
-        self.angular_viscosity = float(params["angular_viscosity"])
-        self.inverse_inertia = float(params["inverse_inertia"])
-        self.with_boundary = True
+        p = self.params
+        self.transfer_coefficient = float(p["transfer_coefficient"])
+        self.angular_viscosity = float(p["angular_viscosity"])
+        self.inverse_inertia = float(p["inverse_inertia"])
+        self.with_boundary = bool(p["boundary_terms"])
+
+    def rotational_inertia(self, st):
+        """MP's own micro-inertia Θ = 1/Θ⁻¹: rotational_energy = Σ ½ m Θ |ω|²."""
+        return 1.0 / self.inverse_inertia
 
     def apply(self, st):
         n = st.n

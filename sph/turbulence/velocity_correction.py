@@ -2,8 +2,9 @@
 
 Once per step, in the non-pressure stage (docs/methods.md §3):
   c_i  = ½ (1/ρ_i) Σ_j m_j v_ij × ∇W_ij                      (eq. 6, fluid neighbours only)
-  δω_i = α (ω_i − c_i)                                         (eq. 8, ambiguity B's reading)
-  ω_i ← ω_i − δω_i                                             (eq. 7)
+  ω_i ← ω_i − α (ω_i − c_i)                                    (eq. 7)
+  δω_i = α (ω_i,old − c_i)  (reading restore: eq. 8's right-hand side), or
+  δω_i = ω_i,new − ω_i,old = α (c_i − ω_i,old)  (reading increment: eq. 8's left-hand side)
   v_j += Σ_{i∈N(j)} g(|x_ji|) δω_i × x_ji                      (eqs. 9–10, as a gather)
 with g = 1 for |x| ≤ r and r²/|x|² beyond (profile free_vortex), or g = 1 (profile literal).
 No kernel or volume weight in eq. 10 (ambiguity C: as printed). The velocity change is made
@@ -17,16 +18,28 @@ from ..schema import Key
 from .base import TurbulenceModel
 
 PROFILES = ["free_vortex", "literal"]
+READINGS = {"restore": 1.0, "increment": -1.0}     # sign of δω relative to α(ω_old − c)
+INITIAL_OMEGA = ["zero", "vorticity"]
 
 
 @pnjit
-def relax_angular_velocity(n, relax_factor, curl, omega, delta_omega):
-    """δω_i = α(ω_i − ½(∇×v)_i) (eq. 8), ω_i ← ω_i − δω_i (eq. 7); curl is the full difference curl."""
+def relax_angular_velocity(n, relax_factor, sign, curl, omega, delta_omega):
+    """ω_i ← ω_i − α(ω_i − ½(∇×v)_i) (eq. 7) and δω_i = sign·α(ω_i,old − ½(∇×v)_i) (eq. 8:
+    sign +1 reads its right-hand side, −1 its left-hand side ω_new − ω_old); curl is the full
+    difference curl."""
     for i in prange(n):
         for d in range(3):
             dw = relax_factor * (omega[i, d] - 0.5 * curl[i, d])
-            delta_omega[i, d] = dw
+            delta_omega[i, d] = sign * dw
             omega[i, d] -= dw
+
+
+@pnjit
+def half_curl(n, curl, omega):
+    """ω_i = ½(∇×v)_i: the field's own angular velocity."""
+    for i in prange(n):
+        for d in range(3):
+            omega[i, d] = 0.5 * curl[i, d]
 
 
 @pnjit
@@ -82,6 +95,13 @@ class VelocityCorrection(TurbulenceModel):
                             lo=0.0, hi=1.0),
         "profile": Key("str", "free_vortex", "VC eq. 10 profile g(|x|): free_vortex (1 inside r, "
                        "r²/|x|² beyond) or literal (g = 1, as printed)", choices=PROFILES),
+        "reading": Key("str", "restore", "VC eq. 8's sign: restore (δω = α(ω_old − c), its "
+                       "right-hand side: hands back the spin the flow lost, damps changes of "
+                       "vorticity) or increment (δω = ω_new − ω_old, its left-hand side: "
+                       "amplifies them)", choices=list(READINGS)),
+        "initial_omega": Key("str", "zero", "VC's ω at t = 0: zero (the paper's scenes start at "
+                             "rest, where both agree) or vorticity (ω = ½∇×v of the initial "
+                             "field, after the first neighbour search)", choices=INITIAL_OMEGA),
     }
 
     FIELDS = [
@@ -93,15 +113,29 @@ class VelocityCorrection(TurbulenceModel):
 
     def __init__(self, params, capacity):
         super().__init__(params, capacity)
-        self.relax_factor = float(params["relax_factor"])
-        self.profile = params["profile"]
+        p = self.params
+        self.relax_factor = float(p["relax_factor"])
+        self.profile = p["profile"]
+        self.sign = READINGS[p["reading"]]
+        self.initial_omega = p["initial_omega"]
+
+    def curl_of(self, st):
+        """(∇×v)^diff into self.curl (eq. 6, fluid neighbours only: VC's declared wall choice)."""
+        ff, fb = st.ff, st.fb
+        difference_curl(st.n, st.mass, st.rho, st.v, ff.start, ff.index, ff.grad, False,
+                        st.density0, st.vol_b, st.v_b, fb.start, fb.index, fb.grad, self.curl)
+
+    def start(self, st):
+        if self.initial_omega == "vorticity":
+            self.curl_of(st)
+            half_curl(st.n, self.curl, self.omega)
 
     def apply(self, st):
         n = st.n
-        ff, fb = st.ff, st.fb
-        difference_curl(n, st.mass, st.rho, st.v, ff.start, ff.index, ff.grad, False, st.density0,
-                        st.vol_b, st.v_b, fb.start, fb.index, fb.grad, self.curl)   # eq. 6
-        relax_angular_velocity(n, self.relax_factor, self.curl, self.omega, self.delta_omega)
+        ff = st.ff
+        self.curl_of(st)                                                          # eq. 6
+        relax_angular_velocity(n, self.relax_factor, self.sign, self.curl, self.omega,
+                               self.delta_omega)
         gather_velocity_correction(n, st.x, self.delta_omega, st.radius, st.support,
                                    self.profile == "free_vortex", ff.start, ff.index,
                                    st.periodic, st.period, self.delta_v, st.v)

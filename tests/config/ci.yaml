@@ -8,13 +8,13 @@ scenes:
     overrides: {end_time: 0.2, output_interval: 0.02}
 grid:
   - method: velocity_correction
-    params: {relax_factor: [0.4], profile: [free_vortex]}
+    params: {relax_factor: [0.4], profile: [free_vortex], reading: [restore, increment]}
   - method: micropolar
     params: {transfer_coefficient: [0.2]}
 extra_runs:
   - scene: dam_break
     method: velocity_correction
-    params: {relax_factor: 0.4, profile: literal}
+    params: {relax_factor: 0.4, profile: literal, reading: restore}
 figures:
   tunnel_scene: dam_break
   blocks_scene: dam_break

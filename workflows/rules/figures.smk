@@ -15,6 +15,20 @@ rule collect:
         "../scripts/collect.py"
 
 
+# VC's two readings of eq. 8 on a periodic shear mode (seconds; no simulation runs needed)
+rule readings:
+    input:
+        code=STUDY_CODE,
+    output:
+        f"{RESULTS}/tables/vc_readings.json",
+    params:
+        engine=ENGINE_HASH,  # rerun when the engine's sources change
+    log:
+        "logs/readings.log",
+    script:
+        "../scripts/readings.py"
+
+
 rule claims:
     input:
         energy=rules.collect.output.energy,

@@ -8,6 +8,7 @@ rule report:
         energy=rules.collect.output.energy,
         runs=rules.collect.output.runs,
         claims=rules.claims.output[0],
+        readings=rules.readings.output[0],
         **{f"fig_{name}": path for name, path in figure_outputs().items()},
         **{f"fig_{fig}": f"{RESULTS}/figures/{fig}.png" for fig in RENDERS},
         **{f"status_{fig}": f"{RESULTS}/figures/{fig}.json" for fig in RENDERS},

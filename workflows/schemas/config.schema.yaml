@@ -108,7 +108,7 @@ properties:
         description: "per method (its full name), the params that select the run Figures 4-5 and claim 3 compare with none (a method not listed: its first run)"
         propertyNames: {type: string, pattern: "^[a-z_]+$"}
         additionalProperties: {$ref: "#/$defs/params"}
-        default: {velocity_correction: {relax_factor: 0.4, profile: free_vortex}, micropolar: {transfer_coefficient: 0.2}}
+        default: {velocity_correction: {relax_factor: 0.4, profile: free_vortex, reading: restore}, micropolar: {transfer_coefficient: 0.2, boundary_terms: true}}
       profiles_relax_factor:
         type: number
         minimum: 0

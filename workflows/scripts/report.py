@@ -7,4 +7,4 @@ i = snakemake.input  # noqa: F821
 figures = {k[len("fig_"):]: i[k] for k in i.keys() if k.startswith("fig_")}
 renders = {k[len("status_"):]: i[k] for k in i.keys() if k.startswith("status_")}
 write_report(plan, i.template, {"energy": i.energy, "runs": i.runs}, figures, renders,
-             i.claims, snakemake.output[0])  # noqa: F821
+             i.claims, snakemake.output[0], readings_json=i.readings)  # noqa: F821
