@@ -20,18 +20,6 @@ MP, VC = "micropolar", "velocity_correction"
 
 HOLDS, FAILS, NA = "holds", "does not hold", "not measurable"
 
-CLAIMS = {
-    1: ("α = 0 and ν_t = 0 equal SSPH.", "identity check"),
-    2: ("Turbulence grows with α and with ν_t (hemisphere tunnel: enstrophy and free-surface "
-        "roughness).", "Figure 1, enstrophy grid"),
-    3: ("VC at α = 0.4 looks about as violent as MP at ν_t = 0.2.", "Figure 1"),
-    4: ("Falling blocks: MP and VC both carry more kinetic energy than SSPH; VC has a large "
-        "peak near t = 1.6 s.", "Figure 5"),
-    5: ("Late time: MP settles into a dynamic equilibrium whose kinetic energy does not "
-        "decay; VC decays to rest like SSPH.", "Figure 5"),
-    6: ("VC costs negligible extra time per step (against MP's).", "cost table"),
-    7: ("Rotational energy lost by SSPH grows with particle radius (eq. 5).", "radius check"),
-}
 
 
 def combine(parts):
@@ -117,9 +105,7 @@ def vc_readings(plan):
 
 def _judge(plan, energy, runs, surface, results):
     data = Data(plan, energy, runs, surface, results)
-    cfg = plan.config
-    return [claim1(data), claim2(data, cfg), claim3(data, cfg), claim4(data, cfg),
-            claim5(data, cfg), claim6(data, cfg), claim7(data, cfg)]
+    return [c.judge(data, plan.config) for c in CLAIMS]
 
 
 def evaluate(plan, energy, runs, surface, results):
@@ -135,15 +121,15 @@ def evaluate(plan, energy, runs, surface, results):
             p = dataclasses.replace(plan, config=cfg)
         per_reading.append((reading, _judge(p, energy, runs, surface, results)))
     out = []
-    for n in range(1, len(CLAIMS) + 1):
+    for n, claim in enumerate(CLAIMS):
         entries = []
         for reading, judged in per_reading:
-            parts = judged[n - 1]
+            parts = judged[n]
             entries.append({"reading": reading, "verdict": combine(parts), "parts": parts,
                             "evidence": "; ".join(f"{p['name']}: {p['evidence']}"
                                                   for p in parts)})
         first = entries[0]
-        out.append({"id": n, "claim": CLAIMS[n][0], "figure": CLAIMS[n][1],
+        out.append({"id": claim.id, "claim": claim.text, "figure": claim.see,
                     "verdict": first["verdict"], "parts": first["parts"],
                     "evidence": first["evidence"], "readings": entries})
     return out
@@ -151,7 +137,7 @@ def evaluate(plan, energy, runs, surface, results):
 
 # --- 1: identity ---------------------------------------------------------------------------
 
-def claim1(data):
+def claim1(data, cfg):
     plan = data.plan
     idc = plan.config["checks"]["identity"]
     if not idc["enabled"]:
@@ -429,6 +415,30 @@ def claim7(data, cfg):
     if bad:
         ev += "; left out: " + "; ".join(bad)
     return [part("loss vs radius", HOLDS if ok else FAILS, ev)]
+
+
+@dataclasses.dataclass(frozen=True)
+class Claim:
+    id: int
+    text: str          # the claim, in the paper's words
+    see: str           # where the report shows it
+    judge: object      # (Data, config) -> [part, ...]
+
+
+# The paper's claims, each with the function that judges it (docs/methods.md §6).
+CLAIMS = [
+    Claim(1, "α = 0 and ν_t = 0 equal SSPH.", "identity check", claim1),
+    Claim(2, "Turbulence grows with α and with ν_t (hemisphere tunnel: enstrophy and "
+             "free-surface roughness).", "Figure 1, enstrophy grid", claim2),
+    Claim(3, "VC at α = 0.4 looks about as violent as MP at ν_t = 0.2.", "Figure 1", claim3),
+    Claim(4, "Falling blocks: MP and VC both carry more kinetic energy than SSPH; VC has a "
+             "large peak near t = 1.6 s.", "Figure 5", claim4),
+    Claim(5, "Late time: MP settles into a dynamic equilibrium whose kinetic energy does not "
+             "decay; VC decays to rest like SSPH.", "Figure 5", claim5),
+    Claim(6, "VC costs negligible extra time per step (against MP's).", "cost table", claim6),
+    Claim(7, "Rotational energy lost by SSPH grows with particle radius (eq. 5).",
+          "radius check", claim7),
+]
 
 
 def evaluate_files(plan, energy_csv, runs_csv, surface_csv, results):

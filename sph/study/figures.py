@@ -13,8 +13,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from .. import outputs  # noqa: E402
-from .plan import (color_of, compare_runs, grid_series, label_of, primary_of,  # noqa: E402
-                   swept_methods)
+from .plan import (color_of, compare_runs, figure_specs, grid_series, label_of,  # noqa: E402
+                   primary_of, swept_methods)
 
 QUANTITY = {"kinetic_energy": ("kinetic energy E_kin", "J"),
             "enstrophy": ("enstrophy Σ ½m|∇×v|²", "kg/s²"),
@@ -219,23 +219,23 @@ def radius(plan, etab, runs_tab, out, dpi=None):
 
 
 def make_all(plan, energy_csv, runs_csv, outs, style=None, dpi=None):
-    """Every matplotlib figure; outs: name -> path (names as in figures.smk)."""
+    """Every matplotlib figure; outs: key -> path, keys from plan.figure_specs."""
     use_style(style)
     etab, runs_tab = pd.read_csv(energy_csv), pd.read_csv(runs_csv)
     study = etab[etab["group"] == "study"] if len(etab) else etab
-    for name, path in outs.items():
-        if name == "figure5":
+    specs = {s.key: s for s in figure_specs(plan)}
+    for key, path in outs.items():
+        spec = specs.get(key)
+        if spec is None:
+            raise ValueError(f"unknown figure {key!r}")
+        if spec.kind == "figure5":
             figure5(plan, study, runs_tab, path, dpi)
-        elif name.startswith(("grid_ke__", "grid_ens__")):
-            kind, scene = name.split("__", 1)
-            quantity = "kinetic_energy" if kind == "grid_ke" else "enstrophy"
-            grid(plan, study, runs_tab, scene, quantity, path, dpi)
-        elif name == "profiles":
+        elif spec.kind == "grid":
+            grid(plan, study, runs_tab, spec.scene, spec.quantity, path, dpi)
+        elif spec.kind == "profiles":
             profiles(plan, study, runs_tab, path, dpi)
-        elif name == "cost":
+        elif spec.kind == "cost":
             cost(plan, runs_tab, path, dpi)
-        elif name == "radius":
+        elif spec.kind == "radius":
             radius(plan, etab[etab["group"] == "radius"] if len(etab) else etab, runs_tab,
                    path, dpi)
-        else:
-            raise ValueError(f"unknown figure {name!r}")

@@ -376,3 +376,32 @@ def grid_series(plan, scene, method, fixed=None):
             out.append((float(r.params[key]), r))
     out.sort(key=lambda t: t[0])
     return out
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One matplotlib figure of the study: its key (rules, report), kind, file and scene."""
+    key: str
+    kind: str                  # figure5 | grid | profiles | cost | radius
+    file: str                  # under results/figures/
+    scene: str = None
+    quantity: str = None       # grid figures: kinetic_energy | enstrophy
+
+
+GRID_QUANTITIES = {"kinetic_energy": "energy", "enstrophy": "enstrophy"}
+
+
+def figure_key(kind, scene=None, quantity=None):
+    """The key of a figure: its kind, and for the grids the quantity and scene."""
+    return kind if kind != "grid" else f"grid_{GRID_QUANTITIES[quantity]}_{scene}"
+
+
+def figure_specs(plan):
+    """Every matplotlib figure of the study: the one place their keys and files are made."""
+    specs = [FigureSpec(k, k, f"{k}.png") for k in ("figure5", "profiles", "cost", "radius")]
+    for sc in plan.config["scenes"]:
+        for quantity, short in GRID_QUANTITIES.items():
+            specs.append(FigureSpec(figure_key("grid", sc["name"], quantity), "grid",
+                                    f"{short}_{sc['name']}.png", sc["name"], quantity))
+    return specs
+

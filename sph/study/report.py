@@ -9,6 +9,7 @@ import pandas as pd
 import yaml
 
 from .. import outputs
+from .plan import figure_key, figure_specs
 
 CAPTIONS = {
     "figure1": "Figure 1 equivalent: the hemisphere tunnel at one time; one row per method "
@@ -19,8 +20,9 @@ CAPTIONS = {
     "figure5": "Figure 5 equivalent: the fluid's kinetic energy over time in the falling-blocks "
                "scene, none vs MP vs VC at the compared parameters (the pair the paper calls "
                "equally violent). × marks the last row of a diverged run.",
-    "grid_ke": "Kinetic energy over time along each method's parameter (0 = the none run).",
-    "grid_ens": "Enstrophy Σ ½ m |∇×v|² over time along each method's parameter.",
+    "grid_kinetic_energy": "Kinetic energy over time along each method's parameter (0 = the "
+                           "none run).",
+    "grid_enstrophy": "Enstrophy Σ ½ m |∇×v|² over time along each method's parameter.",
     "profiles": "VC's two readings of eq. 10 (docs/methods.md §3, ambiguity A) at the same α: "
                 "free vortex (default) and literal.",
     "cost": "Wall time per fluid-particle step, split by the engine's phases (measured on "
@@ -97,9 +99,16 @@ def readings_text(rows):
         f"increment for {limit(lit['increment'])}.")
 
 
+def _caption(spec, key):
+    if spec is not None and spec.kind == "grid":
+        return CAPTIONS[f"grid_{spec.quantity}"]
+    return CAPTIONS.get(key, "")
+
+
 def build_context(plan, tables, figures, renders, claims_json, config_text, readings_json=None):
     runs = pd.read_csv(tables["runs"])
     claims = json.loads(Path(claims_json).read_text())
+    specs = {s.key: s for s in figure_specs(plan)}
     study = runs[runs["group"] == "study"]
     status_cols = ["scene", "label", "status", "reason", "steps", "end_time_reached",
                    "n_fluid_final", "loop_seconds", "path"]
@@ -119,8 +128,9 @@ def build_context(plan, tables, figures, renders, claims_json, config_text, read
         "claims": claims,
         "readings_text": readings_text(json.loads(Path(readings_json).read_text())
                                        if readings_json else []),
-        "figures": {k: {"src": data_uri(v), "caption": CAPTIONS.get(k.split("__")[0], "")}
+        "figures": {k: {"src": data_uri(v), "caption": _caption(specs.get(k), k)}
                     for k, v in figures.items()},
+        "figure_key": figure_key,
         "renders": rend,
         "status": _records(study, status_cols),
         "cost": _records(study[study["status"].isin(["completed", "diverged"])], cost_cols),

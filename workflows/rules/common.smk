@@ -10,7 +10,7 @@ sys.path.insert(0, str(workflow.basedir))  # the sph package beside the Snakefil
 from sph.outputs import engine_hash  # noqa: E402
 from sph.schema import ConfigError  # noqa: E402
 from sph.scenes.loader import SCENES_DIR  # noqa: E402
-from sph.study.plan import validate_config  # noqa: E402
+from sph.study.plan import figure_specs, validate_config  # noqa: E402
 
 try:
     # workflows/schemas/config.schema.yaml (defaults filled in place), then the plan
@@ -47,17 +47,8 @@ def scene_file(wildcards):
 
 
 def figure_outputs():
-    """name -> path of every matplotlib figure (figures.smk's `plots`)."""
-    out = {
-        "figure5": f"{RESULTS}/figures/figure5.png",
-        "profiles": f"{RESULTS}/figures/profiles.png",
-        "cost": f"{RESULTS}/figures/cost.png",
-        "radius": f"{RESULTS}/figures/radius.png",
-    }
-    for s in SCENES:
-        out[f"grid_ke__{s}"] = f"{RESULTS}/figures/energy_{s}.png"
-        out[f"grid_ens__{s}"] = f"{RESULTS}/figures/enstrophy_{s}.png"
-    return out
+    """key -> path of every matplotlib figure (figures.smk's `plots`; sph.study.plan)."""
+    return {s.key: f"{RESULTS}/figures/{s.file}" for s in figure_specs(PLAN)}
 
 
 RENDERS = ["figure1", "figure4"]
