@@ -87,6 +87,12 @@ def test_tables_and_statuses(study):
     verdicts = {c["id"]: c["verdict"] for c in claims}
     assert {k: v for k, v in verdicts.items() if k != 6} == CI_VERDICTS, \
         {c["id"]: c["evidence"] for c in claims}
+    # claim 6 rests on the engine's own turbulence timer: measurable, from that column
+    vc = study_runs[study_runs["method"] == "velocity_correction"]
+    assert "phase_turbulence_us" in runs.columns and (vc["phase_turbulence_us"] > 0).all()
+    assert verdicts[6] in ("holds", "does not hold") and "turbulence phase" in claims[5]["evidence"]
+    # every claim judged under each reading of eq. 8 the study ran
+    assert all([e["reading"] for e in c["readings"]] == ["restore", "increment"] for c in claims)
     # the render rules degraded to placeholders (dam_break writes no frames) or rendered
     for fig in ("figure1", "figure4"):
         status = json.loads((work / "results" / "figures" / f"{fig}.json").read_text())

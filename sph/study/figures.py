@@ -170,10 +170,10 @@ def cost(plan, runs_tab, out, dpi=None):
                   for r in rows.itertuples()]
         y = np.arange(len(rows))
         left = np.zeros(len(rows))
-        cmap = plt.get_cmap("tab10")
+        cmap = plt.get_cmap("tab20")          # one colour per phase (12 and more)
         for n, p in enumerate(phases):
             vals = rows[p].fillna(0).to_numpy(dtype=float)
-            ax.barh(y, vals, left=left, color=cmap(n % 10),
+            ax.barh(y, vals, left=left, color=cmap(n % 20),
                     label=p[len("phase_"):-len("_us")].replace("_", " "))
             left += vals
         ax.set_yticks(y, labels)

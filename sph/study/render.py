@@ -202,8 +202,9 @@ def compose(rows, panel_dir, out_png, title, clim, cmap, window):
 def render_figure(which, plan, results, out_png, out_json, theme=None):
     """Render Figure 1 or 4 (which = 'figure1' | 'figure4') to out_png; status to out_json."""
     cfg = plan.config["renders"]
-    title = {"figure1": "Figure 1: hemisphere tunnel, VC (top) and MP (bottom)",
-             "figure4": "Figure 4: falling blocks, none / MP / VC"}[which]
+    rows = " / ".join(label_of(m) for m in swept_methods())
+    title = {"figure1": f"Figure 1: hemisphere tunnel, one row per method ({rows}, top to bottom)",
+             "figure4": f"Figure 4: falling blocks, none / {rows}"}[which]
     t0 = time.perf_counter()
     status = {"figure": which, "status": "placeholder", "reason": ""}
 
