@@ -8,7 +8,6 @@ import numpy as np
 from . import diagnostics, fields, guards, turbulence
 from .boundary.motion import FallingSolids
 from .boundary.openings import emit, remove_outflow
-from .guards import Diverged
 from .kernels import cubic_w
 from .neighbors import CellList, Grid, NeighborList, bounding_box, permute_rows
 from .scenes import build_scene
