@@ -444,7 +444,20 @@ def test_vc_readings_on_a_periodic_shear_mode_follow_the_linear_prediction():
 
 def test_vc_initial_omega_vorticity_is_the_rigid_rotation():
     """initial_omega: vorticity starts ω at ½∇×v: Ω within 5 % inside a rigidly rotating
-    block; zero (the default) starts at 0."""
+    block (general axis) and the rotating cylinder (away from its walls, which VC's curl
+    ignores); zero (the default) starts at 0."""
+    from sph.simulate import Simulation
+    cyl = load_scene("rotating_cylinder", [("scale", "ci"), ("turbulence.initial_omega",
+                                                             "vorticity")], method="vc")
+    omega_cyl = np.array(cyl["initial_velocity"]["angular_velocity"])
+    sim = Simulation(cyl)
+    st = sim.st
+    x = st.x[:st.n]
+    inner = (np.hypot(x[:, 0], x[:, 2]) < 0.5 - st.support) & (x[:, 1] > st.support) & \
+        (x[:, 1] < 0.3 - st.support)
+    assert inner.sum() > 500
+    err = np.linalg.norm(sim.model.omega[:st.n][inner] - omega_cyl, axis=1)
+    assert err.max() <= 0.05 * np.linalg.norm(omega_cyl)
     for start, expect in (("vorticity", OMEGA), ("zero", 0.0 * OMEGA)):
         sim = block(turbulence={"method": "vc", "initial_omega": start})
         st = sim.st
