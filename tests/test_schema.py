@@ -97,3 +97,27 @@ def test_every_preset_is_validated_not_only_the_chosen_one():
     with pytest.raises(ConfigError) as e:
         load_scene(raw, [("scale", "ci")])
     assert str(e.value).startswith("scales.paper: particle_radius")
+
+
+def test_a_key_two_methods_share_is_validated_by_the_chosen_methods_own_spec():
+    """A method registered beside VC with its own `profile` (a number): each method's table is
+    validated against its own parameters only."""
+    from sph import turbulence
+    from sph.schema import Key
+    from sph.turbulence.base import TurbulenceModel
+
+    class SharedKey(TurbulenceModel):
+        name = "shared_key_method"
+        PARAMS = {"profile": Key("float", 0.5, "a number this time", lo=0.0, hi=1.0)}
+
+    turbulence.register(SharedKey)
+    try:
+        table = load_scene(copy.deepcopy(BASE), [("turbulence.profile", 0.7)],
+                           method="shared_key_method")["turbulence"]
+        assert table == {"method": "shared_key_method", "profile": 0.7}
+        with pytest.raises(ConfigError):
+            load_scene(copy.deepcopy(BASE), [("turbulence.profile", 0.7)], method="vc")
+        vc = load_scene(copy.deepcopy(BASE), method="vc")["turbulence"]
+        assert vc["profile"] == "free_vortex"
+    finally:
+        turbulence.REGISTRY.pop("shared_key_method")

@@ -88,9 +88,9 @@ def load_scene(name, overrides=(), method=None):
         if not isinstance(raw["turbulence"], dict):
             raise ConfigError("turbulence: expected a table")
         raw["turbulence"]["method"] = method
-    if isinstance(raw.get("turbulence"), dict):
-        turbulence.check_keys(raw["turbulence"])
-    scene = validate(scene_schema(), raw)
+    table = raw.get("turbulence")
+    chosen = turbulence.check_keys(table) if isinstance(table, dict) else None
+    scene = validate(scene_schema(chosen), raw)
     scene["turbulence"] = turbulence.own_params(scene["turbulence"])
     check_scene(scene)
     return scene

@@ -26,7 +26,9 @@ SOLVER = {
 }
 
 
-def scene_schema():
+def scene_schema(method=None):
+    """The scene schema; method: a canonical turbulence method whose parameters alone the
+    `turbulence` table takes (None: every method's, for listings)."""
     return {
         "name": Key("str", "scene", "scene name"),
         "description": Key("str", "", "what the scene shows"),
@@ -59,7 +61,7 @@ def scene_schema():
             "fps": Key("float", 0.0, "particle frames (.vtp) per simulated second (0: none)", "1/s",
                        lo=0, hi=10000),
         },
-        "turbulence": turbulence.param_schema(),
+        "turbulence": turbulence.param_schema(method),
         "periodic": {
             "axes": Key("bools3", [False, False, False], "periodic axes x, y, z"),
             "min": Key("vec3", V0, "periodic box lower corner", "m"),

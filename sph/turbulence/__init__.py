@@ -32,13 +32,6 @@ def register(cls):
     return cls
 
 
-def unregister(name):
-    """Remove a registered method (tests)."""
-    cls = REGISTRY.pop(name)
-    for a in cls.aliases:
-        ALIASES.pop(a, None)
-
-
 for _cls in METHODS:
     register(_cls)
 for _module in filter(None, (m.strip() for m in os.environ.get("SPH_PLUGINS", "").split(","))):
@@ -54,11 +47,6 @@ def canonical(name):
     return name
 
 
-def method(name):
-    """The class of a method name or alias."""
-    return REGISTRY[canonical(name)]
-
-
 def swept():
     """Canonical names of the methods with a primary (swept) parameter, in registry order."""
     return [n for n, cls in REGISTRY.items() if cls.primary]
@@ -69,22 +57,24 @@ def owner(key):
     return next((n for n, cls in REGISTRY.items() if key in cls.PARAMS), None)
 
 
-def param_schema():
-    """Schema of the `turbulence` scene table: the method and every method's parameters
-    (load_scene then keeps only the chosen method's)."""
+def param_schema(chosen=None):
+    """Schema of the `turbulence` scene table: the method and the chosen method's parameters
+    (None: every method's, for listings; a key two methods share is listed once)."""
     schema = {"method": Key("str", "none", "turbulence treatment",
                             choices=list(REGISTRY) + list(ALIASES))}
-    for cls in REGISTRY.values():
-        for key, spec in cls.PARAMS.items():
-            schema.setdefault(key, spec)
+    for name, cls in REGISTRY.items():
+        if chosen is None or name == chosen:
+            for key, spec in cls.PARAMS.items():
+                schema.setdefault(key, spec)
     return schema
 
 
 def check_keys(table):
-    """A raw `turbulence` table may only give the chosen method's parameters."""
+    """A raw `turbulence` table may only give the chosen method's parameters; returns the
+    chosen method's canonical name (None if the method is not a name: validation says so)."""
     name = table.get("method", "none")
     if not isinstance(name, str):
-        return                                  # validation reports the method itself
+        return None
     chosen = canonical(name)
     own = REGISTRY[chosen].PARAMS
     for key in table:
@@ -95,6 +85,7 @@ def check_keys(table):
             raise ConfigError(f"turbulence.{key}: a parameter of {other}, not of the chosen "
                               f"method {chosen}; allowed for {chosen}: "
                               f"{', '.join(own) or 'no parameters'}")
+    return chosen
 
 
 def own_params(table):
