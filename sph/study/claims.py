@@ -88,18 +88,16 @@ def fmt(x, digits=3):
 
 
 def vc_readings(plan):
-    """The readings of eq. 8 among the study's VC runs, the compared one first; [None] when
-    the runs do not name one (every claim is then judged once)."""
-    compared = plan.config["figures"]["compare"].get(VC, {}).get("reading")
+    """The readings of eq. 8 among the study's VC runs (a run that names none: the default),
+    the compared one first; [None] without VC runs (every claim is then judged once)."""
     found = []
     for r in plan.study():
-        reading = r.params.get("reading") if r.method == VC else None
+        reading = param_value(r, "reading") if r.method == VC else None
         if reading is not None and reading not in found:
             found.append(reading)
     if not found:
         return [None]
-    if compared is None:
-        compared = param_value(next(r for r in plan.study() if r.method == VC), "reading")
+    compared = plan.config["figures"]["compare"].get(VC, {}).get("reading", found[0])
     return sorted(found, key=lambda x: (x != compared, found.index(x)))
 
 
