@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sph.jit import set_threads  # noqa: E402
-from sph.outputs import atomic_write_text, table_csv  # noqa: E402
+from sph.outputs import atomic_write_text, markdown_table, table_csv  # noqa: E402
 from sph.guards import Diverged  # noqa: E402
 from sph.scenes import load_scene  # noqa: E402
 from sph.simulate import Simulation  # noqa: E402
@@ -97,10 +97,7 @@ def main():
             print(r, flush=True)
     cols = ["particles_per_period", "method", "n_fluid", "status", "time", "l2_error_t0.5",
             "l2_error_t1", "energy_ratio_t1", "mean_energy_error", "steps", "loop_seconds"]
-    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for r in rows:
-        lines.append("| " + " | ".join(f"{r[c]:.4g}" if isinstance(r.get(c), float) else
-                                       str(r.get(c, "–")) for c in cols) + " |")
+    lines = markdown_table(rows, cols)
     out = ROOT / "benchmarks" / "results"
     atomic_write_text(out / "tradeoff_taylor_green.md", "\n".join(lines) + "\n")
     atomic_write_text(out / "tradeoff_taylor_green.csv", table_csv(rows, cols))

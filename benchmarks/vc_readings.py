@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sph.jit import set_threads  # noqa: E402
-from sph.outputs import atomic_write_text, table_csv  # noqa: E402
+from sph.outputs import atomic_write_text, markdown_table, table_csv  # noqa: E402
 from sph.runner import run  # noqa: E402
 from sph.scenes import load_scene  # noqa: E402
 
@@ -81,11 +81,8 @@ def main():
         print(settle[-1], flush=True)
     cols = ["case", "cylinder_E_over_E0", "cylinder_status", "taylor_green_E_over_exact",
             "taylor_green_status", "wall_s"]
-    lines = [f"rotating_cylinder and taylor_green at scale ci, {a.end_time:g} s", "",
-             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for r in table:
-        lines.append("| " + " | ".join(f"{r.get(c):.4g}" if isinstance(r.get(c), float)
-                                       else str(r.get(c, "–")) for c in cols) + " |")
+    lines = [f"rotating_cylinder and taylor_green at scale ci, {a.end_time:g} s", ""] + \
+        markdown_table(table, cols)
     lines += ["", f"dam_break ci, {a.dam_end_time:g} s: kinetic energy over the last second", "",
               "| case | status | late mean E_kin (J) | final E_kin (J) | wall s |", "|---|---|---|---|---|"]
     for r in settle:

@@ -82,6 +82,15 @@ def table_csv(rows, columns=None):
     return buf.getvalue()
 
 
+def markdown_table(rows, columns):
+    """Markdown table of dict rows: floats to 4 significant digits, a missing cell as –."""
+    def cell(v):
+        return f"{v:.4g}" if isinstance(v, float) else ("–" if v is None else str(v))
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(cell(r.get(c)) for c in columns) + " |" for r in rows]
+    return lines
+
+
 @functools.lru_cache(maxsize=None)
 def engine_hash(scenes_dir=None):
     """sha256 (16 hex) of the engine's sources (sph/ without sph/study/) and, with scenes_dir,

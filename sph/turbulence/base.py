@@ -13,7 +13,6 @@ class TurbulenceModel:
     PARAMS = {}          # key -> sph.schema.Key, validated as scene keys under `turbulence.`
     FIELDS = []          # per-particle arrays (sph.fields.Field), allocated as attributes; the
     #                      engine sorts, emits and checkpoints the persistent ones (e.g. ω)
-    has_omega = False
 
     def __init__(self, params, capacity):
         """params: the method's parameters (a missing one takes its default)."""

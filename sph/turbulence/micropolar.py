@@ -88,7 +88,6 @@ class Micropolar(TurbulenceModel):
     primary = "transfer_coefficient"
     symbol = "ν_t"
     color = "#1f77b4"
-    has_omega = True
     PARAMS = {
         "transfer_coefficient": Key("float", 0.2, "MP transfer coefficient ν_t (0: SSPH)", "m²/s",
                                     lo=0.0),

@@ -89,7 +89,6 @@ class VelocityCorrection(TurbulenceModel):
     primary = "relax_factor"
     symbol = "α"
     color = "#d62728"
-    has_omega = True
     PARAMS = {
         "relax_factor": Key("float", 0.4, "VC relax factor α of eq. 7 (0: SSPH; 1: ω = ½∇×v)",
                             lo=0.0, hi=1.0),
