@@ -2,9 +2,9 @@
 # velocity correction (VC) and micropolar (MP) on the paper's parameter grid.
 #   snakemake --cores 2                      -> results/report/index.html
 #   snakemake --cores 2 --configfile config/paper.yaml   (the paper's scale)
-# Every key is checked against workflows/schemas/config.schema.yaml before any job starts
-# (unknown keys and bad values stop the run, naming the key); scene keys are checked by the
-# sph scene schema (`python -m sph --help`). --configfile merges over this file: tables merge
+# Every key is checked against sph/study/config_schema.py before any job starts (unknown
+# keys and bad values stop the run, naming the key; `python -m sph config` lists them); scene
+# keys are checked by the same schema system's scene schema (`python -m sph --help`). --configfile merges over this file: tables merge
 # key by key, lists (scenes, grid, extra_runs, ...) are replaced whole. SI units.
 
 scale: default            # scene preset of every study run (each scene file's `scales`)

@@ -63,6 +63,8 @@ def _parser():
                         f"{DEFAULT_CHECKPOINT_MINUTES:g}; 0 = after every step). "
                         "SIGTERM/SIGINT also write one, then exit with status 130")
     sub.add_parser("scenes", help="list the scenes in config/scenes/")
+    sub.add_parser("config", help="list the workflow config's keys (config/config.yaml) with "
+                   "their units, defaults and ranges")
     return p
 
 
@@ -76,6 +78,10 @@ def main(argv=None):
     if args.command == "scenes":
         from .scenes import list_scenes
         print("\n".join(list_scenes()))
+        return 0
+    if args.command == "config":
+        from .study.config_schema import CONFIG_SCHEMA
+        print("\n".join(describe(CONFIG_SCHEMA)))
         return 0
     try:
         return run_command(args, argv)

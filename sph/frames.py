@@ -19,7 +19,8 @@ def _save_polydata(path, points, arrays):
 
 
 class FrameWriter:
-    """Fluid particles (speed, vorticity and ω magnitudes) and solids every 1/fps seconds."""
+    """Fluid particles (velocity; speed, vorticity and ω magnitudes) and solids every 1/fps
+    seconds."""
 
     def __init__(self, out_dir, fps):
         self.dir = Path(out_dir) / "frames"
@@ -55,6 +56,7 @@ class FrameWriter:
         om = sim.model.omega
         fluid = f"fluid_{k:05d}.vtp"
         _save_polydata(self.dir / fluid, st.x[:n], {
+            "velocity": st.v[:n],                      # m/s, for glyphs and streamlines
             "speed": np.linalg.norm(st.v[:n], axis=1),
             "vorticity": np.linalg.norm(st.curl[:n], axis=1),
             "omega": np.linalg.norm(om[:n], axis=1) if om is not None else np.zeros(n),

@@ -1,45 +1,84 @@
-"""A small schema: typed keys with defaults, units and ranges; unknown keys are errors."""
+"""A small schema: typed keys with defaults, units and ranges; unknown keys are errors.
+
+One system for the scene files and the workflow config (sph.study.config_schema): a table
+is a dict of specs; a leaf is a Key; ListOf is a list of tables chosen by their `type`;
+Items is a list of one spec; MapOf is a table whose keys the user names.
+"""
 import copy
 import math
+import re
 
 
 class ConfigError(ValueError):
     """Bad input: the message names the key, the value and what is allowed."""
 
 
+def _finite_tree(value):
+    """True if no float anywhere in value (nested lists and tables) is NaN or infinite."""
+    if isinstance(value, dict):
+        return all(_finite_tree(v) for v in value.values())
+    if isinstance(value, (list, tuple)):
+        return all(_finite_tree(v) for v in value)
+    return not isinstance(value, float) or math.isfinite(value)
+
+
+def _number(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
 class Key:
-    """One leaf: kind in {float, int, bool, str, vec3, bools3, any}."""
+    """One leaf: kind in {float, int, bool, str, vec3, bools3, scalar, any}.
+
+    scalar: a finite number, a boolean, or a str (matching pattern); any: any value whose
+    numbers are finite. pattern: a regular expression a str must match whole.
+    """
 
     def __init__(self, kind, default, doc="", unit="", lo=None, hi=None, lo_open=False,
-                 hi_open=False, choices=None, required=False):
+                 hi_open=False, choices=None, required=False, pattern=None):
         self.kind, self.default, self.doc, self.unit = kind, default, doc, unit
         self.lo, self.hi, self.lo_open, self.hi_open = lo, hi, lo_open, hi_open
-        self.choices, self.required = choices, required
+        self.choices, self.required, self.pattern = choices, required, pattern
 
     def allowed(self):
         if self.choices is not None:
             return "one of " + ", ".join(map(str, self.choices))
+        if self.kind == "scalar":
+            return "a finite number, a boolean or a str" + (
+                f" matching {self.pattern}" if self.pattern else "")
+        if self.kind == "any":
+            return "any value with finite numbers"
+        kind = ("an " if self.kind[0] in "aeiou" else "a ") + self.kind
+        if self.pattern is not None:
+            return f"{kind} matching {self.pattern}"
         if self.lo is None and self.hi is None:
-            return f"a {self.kind}"
+            return kind
         left = "(" if self.lo_open else "["
         right = ")" if self.hi_open else "]"
         lo = "-inf" if self.lo is None else repr(self.lo)
         hi = "inf" if self.hi is None else repr(self.hi)
-        return f"a {self.kind} in {left}{lo}, {hi}{right}" + (f" {self.unit}" if self.unit else "")
+        return f"{kind} in {left}{lo}, {hi}{right}" + (f" {self.unit}" if self.unit else "")
 
     def check(self, path, value):
         bad = ConfigError(f"{path}: invalid value {value!r}; allowed: {self.allowed()}")
         k = self.kind
         if k == "any":
+            if not _finite_tree(value):
+                raise bad
             return value
         if k == "bool":
             if not isinstance(value, bool):
                 raise bad
             return value
+        if k == "scalar":
+            if isinstance(value, bool) or (_number(value) and math.isfinite(value)):
+                return value
+            k = "str"
         if k == "str":
             if not isinstance(value, str):
                 raise bad
             if self.choices is not None and value not in self.choices:
+                raise bad
+            if self.pattern is not None and not re.fullmatch(self.pattern, value):
                 raise bad
             return value
         if k in ("vec3", "bools3"):
@@ -82,6 +121,80 @@ class ListOf:
         self.variants, self.doc = variants, doc
 
 
+class Items:
+    """A list whose entries all follow one spec (a Key, a table, an Items or a MapOf)."""
+
+    def __init__(self, item, default=(), doc="", unit="", min_items=0, max_items=None,
+                 required=False):
+        self.item, self.default, self.doc, self.unit = item, list(default), doc, unit
+        self.min_items, self.max_items, self.required = min_items, max_items, required
+
+    def allowed(self):
+        n = (f"{self.min_items}" if self.max_items == self.min_items else
+             f"{self.min_items} or more" if self.max_items is None else
+             f"{self.min_items} to {self.max_items}")
+        item = self.item.allowed() if isinstance(self.item, Key) else "tables"
+        return f"a list of {n} entries, each {item}"
+
+
+class MapOf:
+    """A table whose keys the user names (matching key_pattern), every value one spec."""
+
+    def __init__(self, value, key_pattern, key_doc="a name", default=None, doc="", min_keys=0):
+        self.value, self.key_pattern, self.key_doc = value, key_pattern, key_doc
+        self.default = {} if default is None else default
+        self.doc, self.min_keys, self.required = doc, min_keys, False
+
+    def allowed(self):
+        return f"a table of {self.key_doc} (text matching {self.key_pattern}) -> values"
+
+
+def _check(spec, value, where):
+    """A present value against its spec (Key, table, ListOf, Items or MapOf)."""
+    if isinstance(spec, dict):
+        return validate(spec, value, where)
+    if isinstance(spec, ListOf):
+        if not isinstance(value, list):
+            raise ConfigError(f"{where}: expected a list, got {value!r}")
+        out = []
+        for n, item in enumerate(value):
+            ipath = f"{where}.{n}"
+            kind = item.get("type") if isinstance(item, dict) else None
+            if not isinstance(kind, str) or kind not in spec.variants:
+                got = item.get("type") if isinstance(item, dict) else item
+                raise ConfigError(f"{ipath}.type: invalid value {got!r}; allowed: one of "
+                                  + ", ".join(spec.variants))
+            variant = dict(spec.variants[item["type"]])
+            variant["type"] = Key("str", item["type"])
+            out.append(validate(variant, item, ipath))
+        return out
+    if isinstance(spec, Items):
+        if not isinstance(value, list) or len(value) < spec.min_items or (
+                spec.max_items is not None and len(value) > spec.max_items):
+            raise ConfigError(f"{where}: invalid value {value!r}; allowed: {spec.allowed()}")
+        return [_check(spec.item, v, f"{where}.{n}") for n, v in enumerate(value)]
+    if isinstance(spec, MapOf):
+        if value is None:
+            value = {}
+        if not isinstance(value, dict):
+            raise ConfigError(f"{where}: expected a table of keys, got {value!r}")
+        out = {}
+        for k, v in value.items():
+            if not isinstance(k, str) or not re.fullmatch(spec.key_pattern, k):
+                raise ConfigError(
+                    f"{where}: invalid key {k!r}; allowed: {spec.key_doc} (text) matching "
+                    f"{spec.key_pattern}" + ("" if isinstance(k, str) else
+                                             " (YAML reads 0:, 1.5: or true: as a number or boolean)"))
+            out[k] = _check(spec.value, v, f"{where}.{k}")
+        if len(out) < spec.min_keys:
+            raise ConfigError(f"{where}: invalid value {value!r}; allowed: at least "
+                              f"{spec.min_keys} key(s)")
+        return out
+    if value is None and spec.default is None and not spec.required:
+        return None
+    return spec.check(where, value)
+
+
 def validate(schema, data, path=""):
     """Return data with defaults filled; raise ConfigError on unknown keys or bad values."""
     if data is None:
@@ -95,33 +208,18 @@ def validate(schema, data, path=""):
     out = {}
     for key, spec in schema.items():
         where = f"{path}.{key}" if path else key
-        present = key in data
-        if isinstance(spec, dict):
-            out[key] = validate(spec, data.get(key), where)
+        if key in data:
+            out[key] = _check(spec, data[key], where)
+        elif isinstance(spec, dict):
+            out[key] = validate(spec, None, where)
         elif isinstance(spec, ListOf):
-            items = data.get(key, [])
-            if not isinstance(items, list):
-                raise ConfigError(f"{where}: expected a list, got {items!r}")
             out[key] = []
-            for n, item in enumerate(items):
-                ipath = f"{where}.{n}"
-                kind = item.get("type") if isinstance(item, dict) else None
-                if not isinstance(kind, str) or kind not in spec.variants:
-                    got = item.get("type") if isinstance(item, dict) else item
-                    raise ConfigError(f"{ipath}.type: invalid value {got!r}; allowed: one of "
-                                      + ", ".join(spec.variants))
-                variant = dict(spec.variants[item["type"]])
-                variant["type"] = Key("str", item["type"])
-                out[key].append(validate(variant, item, ipath))
+        elif spec.required:
+            raise ConfigError(f"{where}: missing required key ({spec.allowed()})")
+        elif isinstance(spec, MapOf):
+            out[key] = _check(spec, copy.deepcopy(spec.default), where)
         else:
-            if not present:
-                if spec.required:
-                    raise ConfigError(f"{where}: missing required key ({spec.allowed()})")
-                out[key] = copy.deepcopy(spec.default)
-            elif data[key] is None and spec.default is None:
-                out[key] = None
-            else:
-                out[key] = spec.check(where, data[key])
+            out[key] = copy.deepcopy(spec.default)
     return out
 
 
@@ -163,7 +261,14 @@ def describe(schema, path=""):
             lines += describe(spec, where)
         elif isinstance(spec, ListOf):
             lines.append(f"{where}: list of tables with type in {', '.join(spec.variants)}")
+        elif isinstance(spec, Items) and isinstance(spec.item, dict):
+            lines.append(f"{where}: {spec.doc} (a list of tables)")
+            lines += describe(spec.item, f"{where}.N")
+        elif isinstance(spec, MapOf) and isinstance(spec.value, dict):
+            lines.append(f"{where}: {spec.doc} ({spec.key_doc} -> table)")
+            lines += describe(spec.value, f"{where}.NAME")
         else:
-            unit = f" [{spec.unit}]" if spec.unit else ""
-            lines.append(f"{where}{unit}: {spec.doc} (default {spec.default!r}; {spec.allowed()})")
+            unit = f" [{spec.unit}]" if getattr(spec, "unit", "") else ""
+            default = "required" if spec.required else f"default {spec.default!r}"
+            lines.append(f"{where}{unit}: {spec.doc} ({default}; {spec.allowed()})")
     return lines

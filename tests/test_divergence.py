@@ -49,3 +49,13 @@ def test_diverged_run_is_recorded(cli, tmp_path, case):
     last = frames[-1]
     assert last["time"] == pytest.approx(t, rel=0, abs=1e-12)
     assert (out / "frames" / last["fluid"]).is_file()
+    # the frame carries the velocity vector; its magnitude is the speed array, and at the
+    # speed-bound stop the fastest particle is past the bound
+    import numpy as np
+    import pyvista as pv
+    mesh = pv.read(str(out / "frames" / last["fluid"]))
+    v = np.asarray(mesh.point_data["velocity"])
+    assert v.shape == (mesh.n_points, 3)
+    np.testing.assert_allclose(np.linalg.norm(v, axis=1), mesh.point_data["speed"], rtol=1e-6)
+    if case == "speed_bound":
+        assert np.linalg.norm(v, axis=1).max() > 0.5

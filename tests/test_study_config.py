@@ -1,8 +1,8 @@
 """Malformed workflow configs give a one-line ConfigError, never a traceback (property-based).
 
 The entry point is the one workflows/rules/common.smk calls before any job starts:
-sph.study.plan.validate_config (the JSON schema workflows/schemas/config.schema.yaml with its
-defaults, NaN/inf, then build_plan, which loads every run's scene). Each case takes the
+sph.study.plan.validate_config (sph.study.config_schema, the scene files' schema system, with
+its defaults, then build_plan, which loads every run's scene). Each case takes the
 default config/config.yaml and applies 1-3 random mutations at random keys (nested keys, the
 α / ν_t grid entries, unknown keys, wrong types, NaN/inf, negatives, empty lists, deletions).
 """

@@ -107,6 +107,17 @@ def test_no_partial_outputs_left(study):
     assert not left
 
 
+def test_every_run_declares_its_frames(study):
+    """frames/ is an output of every simulation job: the tiny study's dam break writes no
+    frames, so each run holds an empty index (the renders then fall back to placeholders)."""
+    work, _, _ = study
+    metas = list((work / "results").glob("*/**/run.json"))
+    assert metas
+    for meta in metas:
+        index = meta.with_name("frames") / "frames.json"
+        assert json.loads(index.read_text()) == [], index
+
+
 RESUME_CONFIG = """\
 checkpoint_minutes: 0          # a checkpoint after every step (merged over ci.yaml)
 scenes:

@@ -1,7 +1,7 @@
 """The paper's claims (docs/methods.md §6), each judged from the study's numbers.
 
 Every claim gets a verdict — holds, does not hold, not measurable — and the numbers it rests
-on. The thresholds are the config's `claims` table (defaults in the workflow schema). A claim
+on. The thresholds are the config's `claims` table (defaults in sph.study.config_schema). A claim
 made of several parts does not hold if any measured part fails, and is not measurable if a
 part could not be measured and none failed.
 """

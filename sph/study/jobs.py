@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..checkpoint import NAME as CHECKPOINT
 from ..checkpoint import matches as checkpoint_matches
+from ..outputs import atomic_write_text
 from ..progress import Progress
 from ..runner import DEFAULT_CHECKPOINT_MINUTES
 from .plan import Run, load_run_scene
@@ -14,7 +15,8 @@ from .plan import Run, load_run_scene
 
 def run_job(run, out_dir, threads=None, log=None, checkpoint_minutes=DEFAULT_CHECKPOINT_MINUTES):
     """Simulate run (a plan.Run or its dict) into out_dir: energy.csv, timing.csv, run.json
-    and, where the scene writes them, frames/.
+    and frames/ (the scene's frames and their index frames.json, an empty index where the
+    scene writes none: the workflow declares frames/ an output of every run).
 
     The engine writes into out_dir/.partial/; the finished files are then renamed into
     out_dir, run.json last, so a job killed at any point leaves either the previous complete
@@ -51,6 +53,10 @@ def run_job(run, out_dir, threads=None, log=None, checkpoint_minutes=DEFAULT_CHE
     cmd += ["--resume"]
     meta = run_to_dir(scene, part, threads=threads, progress=Progress(scene["end_time"], log),
                       command=cmd, resume=resume, checkpoint_minutes=checkpoint_minutes)
+    index = part / "frames" / "frames.json"
+    if not index.exists():
+        index.parent.mkdir(exist_ok=True)
+        atomic_write_text(index, "[]\n")
     for item in sorted(part.iterdir()):
         if item.name == "run.json":
             continue

@@ -1,4 +1,4 @@
-"""The study's runs, from the workflow config (validated against workflows/schemas/).
+"""The study's runs, from the workflow config (validated against sph.study.config_schema).
 
 A run is (scene, method, turbulence params, scene overrides) and lives in a directory
 results/<group path>/<scene>/<method>/<tag>/ where tag names the params, e.g.
@@ -7,13 +7,10 @@ Study runs go to runs/, the checks (claims 1 and 7) to checks/<name>/, the refer
 curves to checks/reference/.
 """
 import copy
-import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
-from ..schema import ConfigError
-
-CONFIG_SCHEMA = Path(__file__).resolve().parents[2] / "workflows" / "schemas" / "config.schema.yaml"
+from ..schema import ConfigError, validate
+from .config_schema import CONFIG_SCHEMA
 
 GROUP_DIRS = {"study": "runs", "identity": "checks/identity", "radius": "checks/radius",
               "reference": "checks/reference"}
@@ -171,65 +168,20 @@ def _same(a, b):
     return a == b
 
 
-def validate_config(config, schema=CONFIG_SCHEMA, check=True):
-    """The workflow's entry point (workflows/rules/common.smk): check config against the JSON
-    schema (filling its defaults in place, as snakemake's validate does), reject NaN/inf
-    numbers (JSON-schema ranges let NaN through), then plan the runs (build_plan). Returns the
-    Plan; raises ConfigError with one line naming the key on any bad input."""
+def validate_config(config, check=True):
+    """The workflow's entry point (workflows/rules/common.smk) and the tests': check config
+    against CONFIG_SCHEMA (sph.study.config_schema), fill its defaults in place, then plan the
+    runs (build_plan). Returns the Plan; raises ConfigError with one line naming the key."""
     if not isinstance(config, dict):
         raise ConfigError(f"config: expected a table of keys, got {type(config).__name__}")
-    err = next(iter(_config_validator(str(schema)).iter_errors(config)), None)
-    if err is not None:
-        where = ".".join(str(p) for p in err.absolute_path) or "config"
-        msg = " ".join(err.message.split())
-        if "propertyNames" in err.absolute_schema_path:       # a key, not a value, is wrong
-            pattern = err.schema.get("pattern", "") if err.validator == "type" else err.validator_value
-            msg = (f"invalid key {err.instance!r}; allowed: a name (text) matching {pattern}"
-                   + (" (YAML reads 0:, 1.5: or true: as a number or boolean)"
-                      if not isinstance(err.instance, str) else ""))
-        if len(msg) > 300:
-            msg = msg[:297] + "..."
-        raise ConfigError(f"{where}: {msg}")
-    _check_finite(config, "")
+    filled = validate(CONFIG_SCHEMA, config, "")
+    config.clear()
+    config.update(filled)
     return build_plan(config, check=check)
 
 
-_VALIDATORS = {}
-
-
-def _config_validator(path):
-    """Draft 2020-12 validator that fills `default`s (the jsonschema FAQ recipe snakemake uses)."""
-    if path not in _VALIDATORS:
-        import yaml
-        from jsonschema import Draft202012Validator, validators
-        schema = yaml.safe_load(Path(path).read_text())
-        props = Draft202012Validator.VALIDATORS["properties"]
-
-        def set_defaults(validator, properties, instance, sch):
-            if isinstance(instance, dict):
-                for key, sub in properties.items():
-                    if isinstance(sub, dict) and "default" in sub:
-                        instance.setdefault(key, copy.deepcopy(sub["default"]))
-            yield from props(validator, properties, instance, sch)
-
-        cls = validators.extend(Draft202012Validator, {"properties": set_defaults})
-        _VALIDATORS[path] = cls(schema)
-    return _VALIDATORS[path]
-
-
-def _check_finite(node, where):
-    if isinstance(node, dict):
-        for k, v in node.items():
-            _check_finite(v, f"{where}.{k}" if where else str(k))
-    elif isinstance(node, list):
-        for n, v in enumerate(node):
-            _check_finite(v, f"{where}.{n}" if where else str(n))
-    elif isinstance(node, float) and not math.isfinite(node):
-        raise ConfigError(f"{where}: invalid value {node!r}; allowed: a finite number")
-
-
 def build_plan(config, check=True):
-    """Every run of the study (config already schema-validated, defaults filled).
+    """Every run of the study (config already validated, defaults filled).
 
     check: load each run's scene (scale preset, overrides, method params) now, so that a bad
     scene key or value stops the workflow before any job starts; the message names the
@@ -254,10 +206,6 @@ def build_plan(config, check=True):
             raise ConfigError(f"{where}: {e}") from None
         if canon == "none":
             params = {}
-        for k in params:
-            if not isinstance(k, str):
-                raise ConfigError(f"{where}: params key {k!r}: invalid key; allowed: a "
-                                  f"turbulence key name (str)")
         run = Run(group, scene, canon, dict(params), list(overrides),
                   make_tag(canon, params, extra_tag))
         if run.path in runs:
@@ -327,14 +275,10 @@ def _check_figures(plan):
             raise ConfigError(f"figures.{key}: {scene!r} is not one of the study's scenes "
                               f"({', '.join(names)})")
     from .. import turbulence
-    for method, params in cfg["figures"]["compare"].items():
+    for method in cfg["figures"]["compare"]:
         if method not in turbulence.REGISTRY and cfg["missing_methods"] != "skip":
             raise ConfigError(f"figures.compare.{method}: not a registered method's full name; "
                               f"allowed: {', '.join(turbulence.REGISTRY)}")
-        for k in params:
-            if not isinstance(k, str):
-                raise ConfigError(f"figures.compare.{method}: key {k!r}: invalid key; allowed: a "
-                                  f"turbulence key name (str)")
 
 
 def load_run_scene(run):

@@ -13,7 +13,7 @@ from sph.scenes.loader import SCENES_DIR  # noqa: E402
 from sph.study.plan import figure_specs, validate_config  # noqa: E402
 
 try:
-    # workflows/schemas/config.schema.yaml (defaults filled in place), then the plan
+    # sph.study.config_schema (defaults filled in place), then the plan
     PLAN = validate_config(config)
 except ConfigError as e:
     raise WorkflowError(f"config: {e}")
@@ -57,9 +57,9 @@ RENDERS = ["figure1", "figure4"]
 STUDY_CODE = sorted(str(p) for p in (REPO / "sph" / "study").glob("*.py"))
 
 
-def render_inputs(wildcards):
+def render_inputs(wildcards, name="run.json"):
     scene = config["figures"]["tunnel_scene" if wildcards.fig == "figure1" else "blocks_scene"]
-    return run_files(PLAN.study(scene))
+    return run_files(PLAN.study(scene), name)
 
 
 def get_final_output():

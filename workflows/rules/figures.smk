@@ -4,6 +4,7 @@
 rule collect:
     input:
         runs=run_files(STUDY_RUNS),
+        frames=run_files(STUDY_RUNS, "frames"),  # the surface roughness reads them
         code=STUDY_CODE,
     output:
         energy=f"{RESULTS}/tables/energy.csv",
@@ -70,6 +71,7 @@ rule plots:
 rule render:
     input:
         runs=render_inputs,
+        frames=lambda w: render_inputs(w, "frames"),
         theme=str(REPORTS / "pyvista_theme.yaml"),
         code=STUDY_CODE,
     output:

@@ -1,4 +1,4 @@
-# One job per run: results/<runs|checks/NAME>/<scene>/<method>/<params>/{energy.csv,timing.csv,run.json}.
+# One job per run: results/<runs|checks/NAME>/<scene>/<method>/<params>/{energy.csv,timing.csv,run.json,frames/}.
 
 
 rule simulate:
@@ -8,6 +8,8 @@ rule simulate:
         energy=f"{RESULTS}/{{run}}/energy.csv",
         timing=f"{RESULTS}/{{run}}/timing.csv",
         meta=f"{RESULTS}/{{run}}/run.json",
+        # frames/*.vtp and their index frames.json (an empty index where the scene writes none)
+        frames=directory(f"{RESULTS}/{{run}}/frames"),
     params:
         run=run_spec,
         # reference curves must come from the current engine: rerun them when it changes
