@@ -3,6 +3,8 @@
 #
 #   snakemake --cores 2                                   default study -> results/report/index.html
 #   snakemake --cores 2 --configfile config/paper.yaml    the paper's scale
+#   snakemake --cores 2 tradeoff                          the full accuracy-cost sweep
+#   snakemake --cores 2 extremes                          the full stability sweep
 #   snakemake --cores 2 update_references                 remake reports/reference/ (ci curves)
 #
 # Scaffolding only: the stages live in workflows/rules/, their logic in the sph.study package.
@@ -19,6 +21,7 @@ configfile: f"{workflow.basedir}/config/config.yaml"
 include: "workflows/rules/common.smk"
 include: "workflows/rules/simulate.smk"
 include: "workflows/rules/figures.smk"
+include: "workflows/rules/sweeps.smk"
 include: "workflows/rules/report.smk"
 
 

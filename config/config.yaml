@@ -84,6 +84,110 @@ claims:                   # thresholds that turn the numbers into hold / does no
   equilibrium_slope: -0.1 #          and d(ln E_kin)/dt over the late window >= -0.1 1/s
   negligible_cost: 0.1    # claim 6: VC's extra time per fluid-particle step <= 10 % of SSPH's
 
+# The user's two questions (issue 17). Each sweep runs every scene entry × method × axis
+# setting; `small` is part of the default study (its report's "Speed and accuracy" and
+# "Stability" sections), `full` is its own target with its own page (results/report/):
+#   snakemake --cores 2 tradeoff      snakemake --cores 2 extremes
+# Axes are dotted scene keys -> values; one_at_a_time varies one axis at a time around the
+# first values (the base), product runs every combination. An entry may name its own axes
+# and methods (default: the sweep's) and an id (two entries of one scene need distinct ids).
+tradeoff:                 # accuracy against a known answer, and its cost (docs/methods.md §7)
+  small:
+    scale: ci
+    design: one_at_a_time
+    scenes:
+      - name: taylor_green                 # exact decay; r = 1/64, 1/48 m: 32, 24 per period
+        overrides: {end_time: 1.0, frames.fps: 2}
+        axes: {particle_radius: [0.015625, 0.0208333333]}
+      - name: rotating_cylinder            # exact rigid rotation keeps its energy
+        overrides: {end_time: 1.0}
+        axes: {particle_radius: [0.02, 0.03]}
+      - name: hydrostatic                  # rest: the methods must not spoil it
+        overrides: {end_time: 1.0}
+    axes: {cfl_factor: [0.5, 1.0]}
+    methods:
+      - {method: none, params: {}}
+      - method: velocity_correction
+        params: {relax_factor: [0.2, 0.4], reading: [restore]}
+      - method: micropolar
+        params: {transfer_coefficient: [0.2]}
+  full:
+    scale: ci
+    design: one_at_a_time
+    scenes:
+      - name: taylor_green                 # 32, 24, 48 particles per period
+        overrides: {end_time: 1.0, frames.fps: 2}
+        axes: {particle_radius: [0.015625, 0.0208333333, 0.0104166667]}
+      - name: rotating_cylinder
+        overrides: {end_time: 1.0}
+        axes: {particle_radius: [0.02, 0.03, 0.015]}
+      - name: hydrostatic                  # 0.6 m = 15 d or 10 d: wall-fitted lattices
+        overrides: {end_time: 1.0}
+        axes: {particle_radius: [0.02, 0.03]}
+      - name: falling_blocks               # against the finest none run of the entry
+        overrides: {end_time: 2.0}
+        axes: {particle_radius: [0.15, 0.1]}  # ci box: 26 layers at 0.15
+        methods:
+          - {method: none, params: {}}
+          - {method: velocity_correction, params: {relax_factor: [0.2, 0.4], reading: [restore]}}
+          - {method: micropolar, params: {transfer_coefficient: [0.2]}}
+    axes:
+      cfl_factor: [0.5, 0.25, 1.0]
+      solver.density_tolerance: [0.0001, 0.0005, 0.005]   # 0.01 %, 0.05 %, 0.5 %
+    methods:
+      - {method: none, params: {}}
+      - method: velocity_correction
+        params: {relax_factor: [0.1, 0.2, 0.4, 0.6, 0.8], reading: [restore, increment]}
+      - method: micropolar
+        params: {transfer_coefficient: [0.05, 0.1, 0.2, 0.4]}
+
+extremes:                 # where each method stops being stable; diverged runs are results
+  small:
+    scale: ci
+    design: product
+    scenes:
+      - name: dam_break
+        overrides: {end_time: 1.0}
+    axes: {cfl_factor: [0.5, 2.0]}         # the map's y axis
+    methods:
+      - {method: none, params: {}}
+      - method: velocity_correction
+        params: {relax_factor: [0.6, 1.0], reading: [restore, increment]}
+      - method: micropolar
+        params: {transfer_coefficient: [1.0, 5.0]}
+  full:
+    scale: ci
+    design: product
+    scenes:
+      - name: dam_break
+        overrides: {end_time: 1.0}
+        axes: {cfl_factor: [0.25, 0.5, 1.0, 2.0]}
+      - name: dam_break                    # fixed large steps (s), and a loose density solve
+        id: dam_break_fixed_dt
+        overrides: {end_time: 1.0, solver.density_tolerance: 0.05}
+        axes: {fixed_time_step: [0.002, 0.004, 0.008]}
+      - name: dam_break                    # a long run
+        id: dam_break_long
+        overrides: {end_time: 10.0}
+        methods:
+          - {method: none, params: {}}
+          - {method: velocity_correction, params: {relax_factor: [0.4, 1.0], reading: [restore]}}
+          - {method: micropolar, params: {transfer_coefficient: [0.2, 5.0]}}
+      - name: falling_blocks               # a long run
+        id: falling_blocks_long
+        overrides: {end_time: 20.0}
+        methods:
+          - {method: none, params: {}}
+          - {method: velocity_correction, params: {relax_factor: [0.4], reading: [restore]}}
+          - {method: micropolar, params: {transfer_coefficient: [0.2]}}
+    methods:
+      - {method: none, params: {}}
+      - method: velocity_correction
+        params: {relax_factor: [0.2, 0.4, 0.6, 0.8, 1.0], profile: [free_vortex, literal],
+                 reading: [restore, increment]}
+      - method: micropolar
+        params: {transfer_coefficient: [0.2, 0.5, 1.0, 2.0, 5.0]}
+
 references:               # `snakemake --cores 2 update_references` rewrites reports/reference/
   scale: ci               # from these runs; tests/test_regression_energy.py reruns and compares
   dir: reports/reference

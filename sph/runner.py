@@ -145,6 +145,13 @@ def stop_on_signals():
             signal.signal(s, h)
 
 
+def peak_rss_mb():
+    """This process's peak resident memory so far, MB (interpreter included)."""
+    import resource
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 2**20 if sys.platform == "darwin" else peak / 2**10   # bytes there, KB here
+
+
 def run_to_dir(scene, out, threads=None, progress=None, command=None, resume=False,
                checkpoint_minutes=DEFAULT_CHECKPOINT_MINUTES):
     """Simulate scene and write its outputs to out; returns the run.json dict.
@@ -176,6 +183,7 @@ def run_to_dir(scene, out, threads=None, progress=None, command=None, resume=Fal
         "engine_sources": outputs.engine_hash(),
         "host": outputs.host(),
         **summary,
+        "peak_rss_mb": peak_rss_mb(),
         "config": scene,
     }
     outputs.atomic_write_json(out / "run.json", meta)

@@ -108,14 +108,52 @@ def test_no_partial_outputs_left(study):
 
 
 def test_every_run_declares_its_frames(study):
-    """frames/ is an output of every simulation job: the tiny study's dam break writes no
-    frames, so each run holds an empty index (the renders then fall back to placeholders)."""
+    """frames/ is an output of every simulation job: a run whose scene writes frames (the
+    trade-off's Taylor–Green) indexes files that exist, up to its end time; the others (the
+    dam break: the renders fall back to placeholders) hold an empty index."""
     work, _, _ = study
     metas = list((work / "results").glob("*/**/run.json"))
     assert metas
+    with_frames = 0
     for meta in metas:
         index = meta.with_name("frames") / "frames.json"
-        assert json.loads(index.read_text()) == [], index
+        frames = json.loads(index.read_text())
+        m = json.loads(meta.read_text())
+        if m["config"]["frames"]["fps"] > 0:
+            with_frames += 1
+            assert frames[-1]["time"] == pytest.approx(m["end_time_reached"], abs=1e-12)
+            assert all((index.parent / f["fluid"]).is_file() for f in frames)
+        else:
+            assert frames == [], index
+    assert with_frames == 4
+
+
+def test_the_small_sweeps_answer_in_the_report(study):
+    """The tiny trade-off and extremes sweeps (tests/config/ci.yaml): their tables, the
+    measures bounded, a diverged run in the stability table, map and sentences."""
+    import pandas as pd
+    work, _, _ = study
+    tables = work / "results" / "tables"
+    trade = pd.read_csv(tables / "tradeoff_small.csv")
+    assert len(trade) == 8 and set(trade["status"]) == {"completed"}
+    tg = trade[trade["entry"] == "taylor_green"]
+    # an SPH field is neither exact nor unrelated to the exact one
+    assert ((tg["velocity_error"] > 0) & (tg["velocity_error"] < 1)).all()
+    assert (tg["energy_error"] < 1).all()
+    db = trade[trade["entry"] == "dam_break"]
+    assert (db["reference"] == "(this run)").sum() == 1       # the finest none run
+    assert db["energy_error"].notna().sum() == 3
+    ext = pd.read_csv(tables / "extremes_small.csv")
+    assert len(ext) == 4
+    big = ext["fixed_time_step"] == 0.05
+    assert (ext[big]["status"] == "diverged").all() and ext[big]["reason"].str.len().min() > 0
+    assert (ext[~big]["status"] == "completed").all()
+    assert (ext[~big & (ext["method"] == "none")]["late_energy_ratio"] == 1.0).all()
+    html = (work / "results" / "report" / "index.html").read_text()
+    for section in ("Speed and accuracy", "Stability", "Pareto front", "linear estimate"):
+        assert section in html
+    assert html.count('alt="tradeoff_small') == 2 and html.count('alt="extremes_small') == 1
+    assert "fixed_time_step = 0.05 (at" in html           # the diverged settings are named
 
 
 RESUME_CONFIG = """\
@@ -300,8 +338,9 @@ def test_default_and_paper_studies_plan(tmp_path, configfile):
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-3000:]
     # 2 scenes × (none + 3 VC × 2 readings + 3 MP) + the literal profile + MP without wall
-    # terms + 3 identity + 3 radius runs
-    assert re.search(r"simulate\s+28\b", out)
+    # terms + 3 identity + 3 radius runs = 28; the small trade-off sweep: 3 scenes × 4
+    # methods × (2 + 1, 2 + 1, 1 + 1) settings = 32; the small extremes: 7 methods × 2 = 14
+    assert re.search(r"simulate\s+74\b", out)
 
 
 # --- the claims, on synthetic curves ------------------------------------------------------

@@ -1,5 +1,6 @@
 """Read a scene file, apply its scale preset and --set overrides, validate."""
 import copy
+import functools
 import math
 import os
 import re
@@ -33,8 +34,16 @@ def _read(name):
         path = SCENES_DIR / f"{name}.yaml"
     if not path.is_file():
         raise ConfigError(f"scene: unknown scene {name!r}; available: {', '.join(list_scenes())}")
+    stat = path.stat()
+    return copy.deepcopy(_parse(str(path.resolve()), stat.st_mtime_ns, stat.st_size))
+
+
+@functools.lru_cache(maxsize=64)
+def _parse(path, mtime_ns, size):
+    """A scene file's table, parsed once per version of the file (a study loads each scene
+    file for hundreds of runs when it plans them)."""
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(Path(path).read_text())
     except yaml.YAMLError as e:
         raise ConfigError(f"scene {path}: not valid YAML ({e.__class__.__name__})") from None
     if not isinstance(data, dict):
@@ -155,6 +164,12 @@ def check_scene(scene):
         if per["axes"][a] and per["max"][a] <= per["min"][a]:
             raise ConfigError(f"periodic.max: axis {a} is periodic, so periodic.max must exceed "
                               f"periodic.min there")
+        support = 4 * scene["particle_radius"]          # h = 4r (the neighbour grid's cell)
+        if per["axes"][a] and per["max"][a] - per["min"][a] < 3 * support:
+            raise ConfigError(f"periodic: axis {a}'s period {per['max'][a] - per['min'][a]:g} m is "
+                              f"under 3 kernel supports (3·4r = {3 * support:g} m at "
+                              f"particle_radius {scene['particle_radius']:g} m); allowed: a "
+                              f"longer period or a smaller particle_radius")
     walls = [b for b in scene["boundaries"] if b["type"] == "box_walls"]
     for n, blk in enumerate(scene["fluid_blocks"]):
         if blk["type"] != "box":

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from .. import outputs
-from .plan import primary_of, swept_methods
+from .plan import REPORT_GROUPS, primary_of, swept_methods
 
 KEYS = ["group", "scene", "method", "label", "tag", "path"]
 
@@ -43,7 +43,7 @@ def read_run(results, run):
     return meta, energy
 
 
-def _write_csv(path, df):
+def write_csv(path, df):
     buf = io.StringIO()
     df.to_csv(buf, index=False, float_format=None)
     outputs.atomic_write_text(path, buf.getvalue())
@@ -54,7 +54,7 @@ def collect(plan, results, energy_out, runs_out, surface_out):
     pkeys = param_keys(plan)
     frames, rows, surf = [], [], []
     for run in plan.runs.values():
-        if run.group == "reference":     # made only for update_references
+        if run.group not in REPORT_GROUPS:   # references: update_references; sweeps: sweeps.py
             continue
         base = {"group": run.group, "scene": run.scene, "method": run.method,
                 "label": run.label, "tag": run.tag, "path": run.path}
@@ -71,7 +71,7 @@ def collect(plan, results, energy_out, runs_out, surface_out):
         rows.append({**base, **params, **cost_row(meta, energy)})
         surf += surface_rows(results / run.path, meta, base)
     for s in plan.skipped:
-        if s["group"] == "reference":
+        if s["group"] not in REPORT_GROUPS:
             continue
         rows.append({"group": s["group"], "scene": s["scene"], "method": s["method"],
                      "label": s["method"], "tag": "", "path": "",
@@ -79,10 +79,10 @@ def collect(plan, results, energy_out, runs_out, surface_out):
                      "status": "not_run", "reason": s["reason"]})
     energy_cols = KEYS + pkeys + ["status"] + outputs.ENERGY_COLUMNS
     etab = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=energy_cols)
-    _write_csv(energy_out, etab[energy_cols])
-    _write_csv(runs_out, pd.DataFrame(rows))
+    write_csv(energy_out, etab[energy_cols])
+    write_csv(runs_out, pd.DataFrame(rows))
     scols = KEYS + ["time", "roughness", "surface_columns", "n_fluid"]
-    _write_csv(surface_out, pd.DataFrame(surf, columns=scols))
+    write_csv(surface_out, pd.DataFrame(surf, columns=scols))
     return etab
 
 

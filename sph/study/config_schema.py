@@ -42,6 +42,40 @@ def scene_entry():
     return {"name": scene_name(), "overrides": overrides()}
 
 
+def axes(doc):
+    return MapOf(Items(Key("any", None, "a value of the scene key", required=True), min_items=1),
+                 DOTTED_KEY, "a dotted scene key", doc=doc)
+
+
+def sweep(doc):
+    """One variant (small or full) of the trade-off or the extremes sweep."""
+    return {
+        "enabled": Key("bool", True, f"run {doc}"),
+        "scale": Key("str", "ci", "scene preset of the sweep's runs"),
+        "design": Key("str", "one_at_a_time", "one_at_a_time: the first value of every axis "
+                      "is the base, each other value is varied alone; product: every "
+                      "combination", choices=["one_at_a_time", "product"]),
+        "scenes": Items({"name": scene_name(),
+                         "id": Key("str", "", "the entry's name in the report (default: the "
+                                   "scene's; two entries of one scene need distinct ids)",
+                                   pattern=r"[A-Za-z0-9_-]*"),
+                         "overrides": overrides(),
+                         "axes": axes("this entry's axes (e.g. particle_radius, m), before "
+                                      "the shared ones"),
+                         "methods": Items({"method": method_name(), "params": MapOf(
+                             Items(param_value(), min_items=1), PARAM_NAME, "a turbulence key",
+                             doc="each key's values")}, doc="this entry's methods (default: "
+                             "the sweep's)")},
+                        doc=f"the scenes of {doc}"),
+        "axes": axes("axes every scene shares: dotted scene key -> values (e.g. cfl_factor, "
+                     "solver.density_tolerance, fixed_time_step in s)"),
+        "methods": Items({"method": method_name(),
+                          "params": MapOf(Items(param_value(), min_items=1), PARAM_NAME,
+                                          "a turbulence key", doc="each key's values")},
+                         doc="per method, the turbulence parameters' values (as `grid`)"),
+    }
+
+
 CONFIG_SCHEMA = {
     "scale": Key("str", "default", "scene preset of every study run (each scene file's "
                  "`scales`: ci, default, paper)"),
@@ -128,6 +162,14 @@ CONFIG_SCHEMA = {
                                  "d(ln E)/dt >= this", "1/s"),
         "negligible_cost": Key("float", 0.1, "claim 6: VC's extra time per fluid-particle "
                                "step, as a fraction of SSPH's", lo=0, lo_open=True),
+    },
+    "tradeoff": {          # accuracy against cost on scenes with a known answer (issue 17)
+        "small": sweep("the trade-off sweep inside the default study"),
+        "full": sweep("the trade-off sweep of `snakemake --cores 2 tradeoff`"),
+    },
+    "extremes": {          # where each method stops being stable (issue 17)
+        "small": sweep("the stability sweep inside the default study"),
+        "full": sweep("the stability sweep of `snakemake --cores 2 extremes`"),
     },
     "references": {        # the ci-scale curves `snakemake --cores 2 update_references` makes
         "scale": Key("str", "ci", "scene preset of the reference runs"),

@@ -239,3 +239,107 @@ def make_all(plan, energy_csv, runs_csv, outs, style=None, dpi=None):
         elif spec.kind == "radius":
             radius(plan, etab[etab["group"] == "radius"] if len(etab) else etab, runs_tab,
                    path, dpi)
+
+
+# --- the sweeps (sph.study.sweeps): Pareto fronts and stability maps ---------------------------
+
+_MARKERS = {"none": "o", "velocity_correction": "s", "micropolar": "^"}
+
+
+def _family_label(method, others):
+    return label_of(method) + (" (" + ", ".join(str(v) for _, v in others) + ")" if others else "")
+
+
+def _point_text(row, axis_columns):
+    """A short name of a run's setting: its method's primary parameter and the axis values."""
+    key, sym = primary_of(row["method"])
+    parts = [label_of(row["method"]) + (f" {sym}={row[key]:g}" if key and key in row and
+                                        pd.notna(row[key]) else "")]
+    for c in axis_columns:
+        if c in row and pd.notna(row[c]):
+            parts.append(f"{c.split('.')[-1].replace('particle_radius', 'r')}={row[c]:g}")
+    return " ".join(parts)
+
+
+def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
+    """Error against cost (log–log), one marker per method family, the front drawn; one panel
+    per error measure of the scene (entry: the sweep's scene entry)."""
+    from .sweeps import MEASURE_TEXT, families, measures_of, pareto_front
+    t = table[table["entry"] == entry] if len(table) else table
+    measures = [m for m in measures_of(scene) if m in t]
+    fig, axes = plt.subplots(1, max(len(measures), 1), figsize=(5.4 * max(len(measures), 1), 4.2),
+                             squeeze=False)
+    axes = axes[0]
+    if not measures or t.empty:
+        _empty(axes[0], f"no trade-off runs of {entry}")
+    for ax, m in zip(axes, measures):
+        ok = t[(t["status"] == "completed")]
+        for (method, others), rows in families(ok).items():
+            df = pd.DataFrame(rows)
+            c = color_of(method) or "#333333"
+            ax.scatter(df["loop_seconds"], df[m], marker=_MARKERS.get(method, "D"), s=28,
+                       facecolor="none" if any(v == "increment" for _, v in others) else c,
+                       edgecolor=c, label=_family_label(method, others))
+        front = pareto_front(ok["loop_seconds"], ok[m]) if len(ok) else []
+        if front:
+            f = ok.iloc[front]
+            ax.step(f["loop_seconds"], f[m], where="post", color="0.3", lw=1, ls="--",
+                    label="Pareto front")
+            for _, row in f.iterrows():       # name the settings on the front
+                ax.annotate(_point_text(row, axis_columns), (row["loop_seconds"], row[m]),
+                            textcoords="offset points", xytext=(4, 4), fontsize=6.5,
+                            color="0.25")
+        div = t[t["status"] == "diverged"]
+        if len(div):
+            ax.text(0.02, 0.02, f"{len(div)} diverged run(s) not drawn", transform=ax.transAxes,
+                    fontsize=8, color="#b00")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("cost: loop wall time (s)")
+        ax.set_ylabel(MEASURE_TEXT.get(m, m))
+        ax.set_title(f"{entry}: {m.replace('_', ' ')}")
+        if len(ok):
+            ax.legend(fontsize=7)
+    save(fig, out, dpi)
+
+
+def stability_map(table, entry, axis, out, readings=(), dpi=None):
+    """Per method family: parameter (x) against a time-step axis (y), ○ finished, × diverged
+    (with the time reached), the measured boundary and VC's linear estimate beside it."""
+    from .sweeps import families, linear_limit
+    t = table[table["entry"] == entry] if len(table) else table
+    fams = [(k, pd.DataFrame(v)) for k, v in families(t).items() if k[0] != "none"]
+    base = t[t["method"] == "none"] if len(t) else t
+    fig, axes = plt.subplots(1, max(len(fams), 1), figsize=(3.6 * max(len(fams), 1), 3.4),
+                             squeeze=False, sharey=True)
+    axes = axes[0]
+    if not fams:
+        _empty(axes[0], f"no extremes runs of {entry}")
+    for ax, ((method, others), df) in zip(axes, fams):
+        key, sym = primary_of(method)
+        df = pd.concat([df, base.assign(**{key: 0.0})], ignore_index=True) if len(base) else df
+        y = df[axis].astype(float) if axis in df else pd.Series(np.zeros(len(df)))
+        fine = df["status"] == "completed"
+        ax.scatter(df[key][fine], y[fine], marker="o", facecolor="none", edgecolor="#2a7",
+                   s=40, label="finished")
+        ax.scatter(df[key][~fine], y[~fine], marker="x", color="#c22", s=40, label="diverged")
+        for xv, yv, tr in zip(df[key][~fine], y[~fine], df["end_time_reached"][~fine]):
+            ax.annotate(f"{tr:.2g} s", (xv, yv), textcoords="offset points", xytext=(4, 3),
+                        fontsize=7, color="#c22")
+        # measured boundary: per y, midway between the largest finished and smallest diverged x
+        for yv in sorted(set(y)):
+            at = df[y == yv]
+            bad = at[at["status"] == "diverged"][key]
+            good = at[(at["status"] == "completed") & (at[key] < (bad.min() if len(bad) else np.inf))][key]
+            if len(bad) and len(good):
+                ax.plot([0.5 * (good.max() + bad.min())] * 2, [yv - 0.15 * abs(yv) - 1e-9,
+                        yv + 0.15 * abs(yv) + 1e-9], color="#c22", lw=2)
+        est = linear_limit(method, dict(others), readings)
+        if est is not None and est > 0:
+            ax.axvline(est, color="0.4", ls=":", label=f"linear limit {sym} = {est:.2g}")
+        ax.set_xlabel(f"{sym} ({key})")
+        ax.set_title(_family_label(method, others), fontsize=9)
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel(axis)
+    fig.suptitle(f"Stability: {entry}")
+    save(fig, out, dpi)

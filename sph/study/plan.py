@@ -12,8 +12,12 @@ from dataclasses import dataclass, field
 from ..schema import ConfigError, validate
 from .config_schema import CONFIG_SCHEMA
 
+SWEEPS = ("tradeoff", "extremes")       # the two sweeps of issue 17, each small and full
+VARIANTS = ("small", "full")           # small: inside the default study; full: its own target
 GROUP_DIRS = {"study": "runs", "identity": "checks/identity", "radius": "checks/radius",
-              "reference": "checks/reference"}
+              "reference": "checks/reference",
+              **{f"{s}_{v}": f"checks/{s}_{v}" for s in SWEEPS for v in VARIANTS}}
+REPORT_GROUPS = ("study", "identity", "radius")   # the runs the claims and figures read
 
 
 @dataclass
@@ -24,6 +28,7 @@ class Run:
     params: dict               # turbulence key -> value
     overrides: list = field(default_factory=list)   # [(dotted scene key, value)], in order
     tag: str = ""
+    entry: str = ""            # sweeps: the scene entry's id (its figure and answers)
 
     @property
     def path(self):
@@ -42,12 +47,12 @@ class Run:
     def as_dict(self):
         return {"group": self.group, "scene": self.scene, "method": self.method,
                 "params": dict(self.params), "overrides": [list(kv) for kv in self.overrides],
-                "tag": self.tag, "path": self.path, "label": self.label}
+                "tag": self.tag, "path": self.path, "label": self.label, "entry": self.entry}
 
     @classmethod
     def from_dict(cls, d):
         return cls(d["group"], d["scene"], d["method"], dict(d["params"]),
-                   [tuple(kv) for kv in d["overrides"]], d["tag"])
+                   [tuple(kv) for kv in d["overrides"]], d["tag"], d.get("entry", ""))
 
 
 def _method_class(method):
@@ -192,7 +197,7 @@ def build_plan(config, check=True):
     runs, skipped = {}, []
     skip_missing = config["missing_methods"] == "skip"
 
-    def add(group, scene, method, params, overrides, where, extra_tag=()):
+    def add(group, scene, method, params, overrides, where, extra_tag=(), check=check, entry=""):
         try:
             canon = turbulence.canonical(method)
         except ConfigError as e:
@@ -207,7 +212,7 @@ def build_plan(config, check=True):
         if canon == "none":
             params = {}
         run = Run(group, scene, canon, dict(params), list(overrides),
-                  make_tag(canon, params, extra_tag))
+                  make_tag(canon, params, extra_tag), entry)
         if run.path in runs:
             return runs[run.path]
         if check:
@@ -252,10 +257,71 @@ def build_plan(config, check=True):
             add("reference", sc["name"], m["method"], m.get("params", {}), ov,
                 f"references.scenes.{n} ({sc['name']})")
 
+    for sweep in SWEEPS:
+        for variant in VARIANTS:
+            _sweep_runs(config[sweep][variant], f"{sweep}_{variant}", add, check)
+
     plan = Plan(runs, skipped, config)
     if check:
         _check_figures(plan)
     return plan
+
+
+def sweep_settings(axes, design):
+    """The axis settings of a sweep: [{dotted key: value}] in order. one_at_a_time: the first
+    value of every axis (the base), then each other value with the rest at the base;
+    product: every combination."""
+    if not axes:
+        return [{}]
+    if design == "product":
+        return _product(axes)
+    base = {k: v[0] for k, v in axes.items()}
+    out = [base]
+    for k, values in axes.items():
+        out += [{**base, k: v} for v in values[1:]]
+    return out
+
+
+def _sweep_runs(cfg, group, add, check):
+    """The runs of one sweep (tradeoff or extremes, small or full): every scene × method
+    combination × axis setting. The tag names the axis values, e.g.
+    ``relax_factor=0.4,cfl_factor=0.5,particle_radius=0.0156``.
+
+    check: each scene is loaded once per axis setting (with none) and once per method
+    combination (at the base setting), not once per product: bad values still stop the
+    workflow before any job starts, and planning stays fast."""
+    if not cfg["enabled"]:
+        return
+    ids = [entry_id(sc) for sc in cfg["scenes"]]
+    for n, sc in enumerate(cfg["scenes"]):
+        where = f"{group.replace('_', '.')}.scenes.{n} ({sc['name']})"
+        if ids[n] in ids[:n]:
+            raise ConfigError(f"{where}.id: {ids[n]!r} also names entry {ids.index(ids[n])}; "
+                              f"allowed: a distinct id per entry (two entries of one scene "
+                              f"need ids)")
+        settings = sweep_settings(sweep_axes(cfg, sc), cfg["design"])
+        ov = [("scale", cfg["scale"])] + _dotted(sc["overrides"])
+        prefix = () if ids[n] == sc["name"] else (f"entry={ids[n]}",)
+        checked = set()        # the settings loaded once already
+        for m in sc["methods"] or cfg["methods"]:
+            for combo in _product(m["params"]):
+                for k, setting in enumerate(settings):
+                    extra = prefix + tuple(f"{a}={fmt_value(v)}" for a, v in setting.items())
+                    add(group, sc["name"], m["method"], combo, ov + list(setting.items()),
+                        where, extra_tag=extra, check=check and (k == 0 or k not in checked),
+                        entry=ids[n])
+                    checked.add(k)
+
+
+def entry_id(scene_entry):
+    """A sweep scene entry's id: its own, else the scene's name."""
+    return scene_entry["id"] or scene_entry["name"]
+
+
+def sweep_axes(cfg, scene_entry):
+    """The axes of one scene entry of a sweep: its own, then the shared ones it does not set."""
+    return {**scene_entry["axes"],
+            **{k: v for k, v in cfg["axes"].items() if k not in scene_entry["axes"]}}
 
 
 def _check_run(run, where):

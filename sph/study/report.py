@@ -9,7 +9,7 @@ import pandas as pd
 import yaml
 
 from .. import outputs
-from .plan import figure_key, figure_specs
+from .plan import entry_id, figure_key, figure_specs
 
 CAPTIONS = {
     "figure1": "Figure 1 equivalent: the hemisphere tunnel at one time; one row per method "
@@ -99,13 +99,73 @@ def readings_text(rows):
         f"increment for {limit(lit['increment'])}.")
 
 
+SWEEP_TEXT = {
+    "tradeoff": {
+        "title": "Speed and accuracy",
+        "intro": "What accuracy each setting buys for its cost. Every run of the trade-off sweep "
+                 "is measured against a known answer (docs/methods.md §7): the exact Taylor–Green "
+                 "decay, the kinetic energy a rigid rotation keeps, a column at rest; a scene "
+                 "without one against the sweep's finest none run.",
+        "caption": "Error against cost (loop wall time on this machine), log–log; one marker "
+                   "per method (filled: restore reading, open: increment), the dashed step is "
+                   "the Pareto front: no run is both cheaper and more accurate than a point on "
+                   "it. Diverged runs have no error and are counted in the corner.",
+        "columns": ["scene", "label", "status", "particle_radius", "velocity_error",
+                    "energy_error", "density_error", "rest_speed", "enstrophy_ratio",
+                    "loop_seconds", "fluid_particle_steps", "peak_rss_mb"],
+    },
+    "extremes": {
+        "title": "Stability",
+        "intro": "Where each method stops being stable: large α and ν_t against the time step. "
+                 "A diverged run is a result: it stopped when it left the physical range "
+                 "(reason in the table), and the job succeeded.",
+        "caption": "Stability map per method family: parameter (x; 0 is the none run) against "
+                   "the time-step axis (y). ○ finished, × diverged (time reached beside it); the "
+                   "red bar is the measured boundary between the largest finished and the "
+                   "smallest diverged value; the dotted line is VC's linear estimate on a "
+                   "periodic shear mode (sph.study.readings), where one exists.",
+        "columns": ["scene", "label", "status", "end_time_reached", "reason", "max_speed",
+                    "max_density_error", "late_energy_ratio", "loop_seconds"],
+    },
+}
+
+
+def sweep_section(plan, sweep, variant, table_csv, figure_paths, readings):
+    """The report section of one sweep variant: intro, settings, answers, figures, table."""
+    from .sweeps import axis_keys, stability_answers, tradeoff_answers
+    cfg = plan.config[sweep][variant]
+    table = pd.read_csv(table_csv)
+    text = SWEEP_TEXT[sweep]
+    keys = axis_keys(cfg)
+    def axes_text(axes):
+        return "; ".join(f"{k} ∈ {{{', '.join(map(str, v))}}}" for k, v in axes.items())
+
+    settings = (f"Scale {cfg['scale']}; design {cfg['design'].replace('_', ' ')}. Axes: "
+                + "; ".join(f"{entry_id(sc)}: {axes_text(sc['axes'])}" for sc in cfg["scenes"]
+                            if sc["axes"])
+                + (f"; every entry: {axes_text(cfg['axes'])}" if cfg["axes"] else "") + ".")
+    answers = tradeoff_answers(table, cfg) if sweep == "tradeoff" else \
+        stability_answers(table, cfg, readings)
+    figures = []
+    for path in figure_paths:
+        entry = Path(path).stem[len(f"{sweep}_{variant}_"):]
+        figures.append({"entry": entry, "src": data_uri(path), "caption": text["caption"]})
+    cols = ["entry"] + text["columns"][:3] + [k for k in keys if k != "particle_radius"] + \
+        text["columns"][3:]
+    return {"id": f"{sweep}_{variant}", "title": text["title"], "intro": text["intro"],
+            "settings": settings, "answers": answers, "figures": figures,
+            "table": _records(table, cols), "n_runs": len(table),
+            "n_diverged": int((table["status"] == "diverged").sum()) if len(table) else 0}
+
+
 def _caption(spec, key):
     if spec is not None and spec.kind == "grid":
         return CAPTIONS[f"grid_{spec.quantity}"]
     return CAPTIONS.get(key, "")
 
 
-def build_context(plan, tables, figures, renders, claims_json, config_text, readings_json=None):
+def build_context(plan, tables, figures, renders, claims_json, config_text, readings_json=None,
+                  sweeps=()):
     runs = pd.read_csv(tables["runs"])
     claims = json.loads(Path(claims_json).read_text())
     specs = {s.key: s for s in figure_specs(plan)}
@@ -142,17 +202,45 @@ def build_context(plan, tables, figures, renders, claims_json, config_text, read
         "tunnel_scene": plan.config["figures"]["tunnel_scene"],
         "scenes": [s["name"] for s in plan.config["scenes"]],
         "n_runs": len(runs),
+        "sweeps": list(sweeps),
     }
 
 
-def write_report(plan, template, tables, figures, renders, claims_json, out, readings_json=None):
+def _environment(template):
     import jinja2
-    template = Path(template)
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(template.parent)),
-                             autoescape=jinja2.select_autoescape(["html", "j2"]),
-                             undefined=jinja2.StrictUndefined)
+    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(Path(template).parent)),
+                              autoescape=jinja2.select_autoescape(["html", "j2"]),
+                              undefined=jinja2.StrictUndefined)
+
+
+def sweep_sections(plan, variant, tables, figures, readings_json=None):
+    """The sections of every sweep with a table: tables and figures are lists of paths."""
+    readings = json.loads(Path(readings_json).read_text()) if readings_json else []
+    out = []
+    for table in tables:
+        sweep = Path(table).stem[:-len(f"_{variant}")]
+        figs = [f for f in figures if Path(f).name.startswith(f"{sweep}_{variant}_")]
+        out.append(sweep_section(plan, sweep, variant, table, figs, readings))
+    return out
+
+
+def write_report(plan, template, tables, figures, renders, claims_json, out, readings_json=None,
+                 sweeps=()):
     config_text = yaml.safe_dump(plan.config, sort_keys=False, allow_unicode=True)
-    ctx = build_context(plan, tables, figures, renders, claims_json, config_text, readings_json)
-    html = env.get_template(template.name).render(**ctx)
+    ctx = build_context(plan, tables, figures, renders, claims_json, config_text, readings_json,
+                        sweeps)
+    html = _environment(template).get_template(Path(template).name).render(**ctx)
+    outputs.atomic_write_text(out, html)
+    return ctx
+
+
+def write_sweep_page(plan, sweep, template, tables, figures, out, readings_json=None):
+    """The full sweep's own page: its section, the provenance and its config."""
+    ctx = {"sweeps": sweep_sections(plan, "full", tables, figures, readings_json),
+           "generated": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "git_commit": outputs.git_commit(),
+           "versions": package_versions(), "title": SWEEP_TEXT[sweep]["title"],
+           "config": yaml.safe_dump(plan.config[sweep]["full"], sort_keys=False,
+                                    allow_unicode=True)}
+    html = _environment(template).get_template(Path(template).name).render(**ctx)
     outputs.atomic_write_text(out, html)
     return ctx

@@ -33,3 +33,28 @@ checks:
     scale: ci
     radii: [0.04, 0.03]
     overrides: {end_time: 0.2, output_interval: 0.05}
+tradeoff:                      # a few seconds each: one known answer, one against none's finest
+  small:
+    scenes:
+      - name: taylor_green
+        overrides: {end_time: 0.1, frames.fps: 10}
+        axes: {particle_radius: [0.0208333333, 0.015625]}   # 24 and 32 per period
+      - name: dam_break
+        overrides: {end_time: 0.1}
+        axes: {particle_radius: [0.05, 0.04]}
+    axes: {cfl_factor: [0.5]}
+    methods:
+      - {method: none, params: {}}
+      - {method: velocity_correction, params: {relax_factor: [0.4], reading: [restore]}}
+  full: {enabled: false}
+extremes:
+  small:
+    scenes:
+      - name: dam_break
+        overrides: {end_time: 0.4}
+        axes: {fixed_time_step: [0.0, 0.05]}   # 0 = CFL; 0.05 s jumps through the floor
+    axes: {cfl_factor: [0.5]}                  # (tables merge over config.yaml's: set, not {})
+    methods:
+      - {method: none, params: {}}
+      - {method: velocity_correction, params: {relax_factor: [1.0], reading: [restore]}}
+  full: {enabled: false}

@@ -10,7 +10,8 @@ sys.path.insert(0, str(workflow.basedir))  # the sph package beside the Snakefil
 from sph.outputs import engine_hash  # noqa: E402
 from sph.schema import ConfigError  # noqa: E402
 from sph.scenes.loader import SCENES_DIR  # noqa: E402
-from sph.study.plan import figure_specs, validate_config  # noqa: E402
+from sph.study.plan import (REPORT_GROUPS, SWEEPS, VARIANTS, entry_id, figure_specs,  # noqa: E402
+                            validate_config)
 
 try:
     # sph.study.config_schema (defaults filled in place), then the plan
@@ -21,7 +22,7 @@ except ConfigError as e:
 REPO = Path(workflow.basedir)
 RESULTS = "results"
 REPORTS = REPO / "reports"
-STUDY_RUNS = [r for r in PLAN.runs.values() if r.group != "reference"]
+STUDY_RUNS = [r for r in PLAN.runs.values() if r.group in REPORT_GROUPS]
 REFERENCE_RUNS = PLAN.group("reference")
 REF_DIR = Path(config["references"]["dir"])
 REF_DIR = REF_DIR if REF_DIR.is_absolute() else REPO / REF_DIR
@@ -60,6 +61,19 @@ STUDY_CODE = sorted(str(p) for p in (REPO / "sph" / "study").glob("*.py"))
 def render_inputs(wildcards, name="run.json"):
     scene = config["figures"]["tunnel_scene" if wildcards.fig == "figure1" else "blocks_scene"]
     return run_files(PLAN.study(scene), name)
+
+
+def sweep_inputs(variant, sweep=None):
+    """The tables and figures of the sweeps' given variant (those with runs):
+    {"tables": [...], "figures": [...]}."""
+    tables, figures = [], []
+    for s in ([sweep] if sweep else SWEEPS):
+        cfg = config[s][variant]
+        if not (cfg["enabled"] and PLAN.group(f"{s}_{variant}")):
+            continue
+        tables.append(f"{RESULTS}/tables/{s}_{variant}.csv")
+        figures += [f"{RESULTS}/figures/{s}_{variant}_{entry_id(sc)}.png" for sc in cfg["scenes"]]
+    return {"tables": tables, "figures": figures}
 
 
 def get_final_output():

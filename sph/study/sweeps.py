@@ -1,0 +1,368 @@
+"""The two sweeps a user asks for (issue 17), as tidy tables and the sentences that answer them.
+
+tradeoff: accuracy against a known answer, and what it cost, for every method × parameter ×
+          axis setting (particle radius, CFL factor, density tolerance ...). The measures,
+          per scene (docs/methods.md §7):
+            taylor_green       velocity_error  ‖v − u‖₂/‖u‖₂ at the last frame against the
+                                               exact u = U e^(−2νk²t)(sin kx cos ky, −cos kx sin ky)
+                               energy_error    mean |E/E_exact − 1| over the rows, E_exact =
+                                               E0 e^(−16π²νt/L²)
+            rotating_cylinder  energy_error    |E(end)/E(0) − 1| (the exact rigid rotation keeps E)
+            hydrostatic        density_error   mean average compression over the second half
+                               rest_speed      mean max speed over the second half / √(2|g|H)
+            any other scene    energy_error    RMS(E − E_ref)/RMS(E_ref) on the reference's rows,
+                                               E_ref the finest `none` run of the sweep
+                               enstrophy_ratio mean enstrophy over the second half / E_ref's
+extremes: for every run, finite or diverged (time, reason), max speed, max density error and
+          the late kinetic energy relative to `none` at the same axis setting.
+"""
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .collect import frame_list, read_points, read_run
+from .plan import entry_id, fmt_value, label_of, param_value, primary_of
+
+
+def sweep_runs(plan, sweep, variant):
+    return plan.group(f"{sweep}_{variant}")
+
+
+def axis_keys(cfg):
+    """The axis keys of a sweep config, the entries' own axes first, in order."""
+    keys = []
+    for sc in cfg["scenes"]:
+        keys += [k for k in sc["axes"] if k not in keys]
+    return keys + [k for k in cfg["axes"] if k not in keys]
+
+
+def entry_scenes(cfg):
+    """Entry id -> scene name, in the config's order."""
+    return {entry_id(sc): sc["name"] for sc in cfg["scenes"]}
+
+
+def _axis_values(run, keys):
+    ov = dict(run.overrides)
+    return {k: ov.get(k) for k in keys}
+
+
+# --- accuracy measures ------------------------------------------------------------------------
+
+def _second_half(energy):
+    return energy[energy["time"] >= 0.5 * energy["time"].iloc[-1]]
+
+
+def taylor_green_measures(run_dir, meta, energy):
+    cfg = meta["config"]
+    iv = cfg["initial_velocity"]
+    amplitude, period, nu = iv["amplitude"], iv["period"], cfg["viscosity"]
+    t = energy["time"].to_numpy()
+    e = energy["kinetic_energy"].to_numpy()
+    exact = e[0] * np.exp(-16 * math.pi ** 2 * nu * t / period ** 2)
+    out = {"energy_error": float(np.mean(np.abs(e[1:] / exact[1:] - 1.0))) if len(t) > 1
+           else math.nan, "velocity_error": math.nan, "velocity_error_time": math.nan}
+    frames = frame_list(run_dir)
+    if frames:
+        time, fluid, _ = frames[-1]
+        x, arrays = read_points(fluid)
+        if "velocity" in arrays:
+            k = 2 * math.pi / period
+            a = amplitude * math.exp(-2 * nu * k * k * time)
+            u = np.zeros_like(x, dtype=float)
+            u[:, 0] = a * np.sin(k * x[:, 0]) * np.cos(k * x[:, 1])
+            u[:, 1] = -a * np.cos(k * x[:, 0]) * np.sin(k * x[:, 1])
+            v = arrays["velocity"].astype(float)
+            out["velocity_error"] = float(np.sqrt(((v - u) ** 2).sum() / (u ** 2).sum()))
+            out["velocity_error_time"] = float(time)
+    return out
+
+
+def rotation_measures(run_dir, meta, energy):
+    e = energy["kinetic_energy"].to_numpy()
+    return {"energy_error": float(abs(e[-1] / e[0] - 1.0))}
+
+
+def rest_measures(run_dir, meta, energy):
+    cfg = meta["config"]
+    block = cfg["fluid_blocks"][0]
+    depth = block["max"][1] - block["min"][1]
+    g = float(np.linalg.norm(cfg["gravity"]))
+    late = _second_half(energy)
+    return {"density_error": float(late["density_error_avg"].mean()),
+            "rest_speed": float(late["max_speed"].mean() / math.sqrt(2 * g * depth))}
+
+
+def reference_measures(energy, ref):
+    """Against the finest none run of the sweep (scenes without a known answer)."""
+    if ref is None:
+        return {"energy_error": math.nan, "enstrophy_ratio": math.nan}
+    tr = ref["time"].to_numpy()
+    keep = tr <= energy["time"].iloc[-1] + 1e-12
+    e = np.interp(tr[keep], energy["time"], energy["kinetic_energy"])
+    er = ref["kinetic_energy"].to_numpy()[keep]
+    late, late_ref = _second_half(energy), _second_half(ref)
+    rms = math.sqrt(float(np.mean(er ** 2))) if len(er) else math.nan
+    return {"energy_error": math.sqrt(float(np.mean((e - er) ** 2))) / rms if rms else math.nan,
+            "enstrophy_ratio": float(late["enstrophy"].mean() / late_ref["enstrophy"].mean())
+            if late_ref["enstrophy"].mean() > 0 else math.nan}
+
+
+KNOWN_ANSWERS = {"taylor_green": taylor_green_measures, "rotating_cylinder": rotation_measures,
+                 "hydrostatic": rest_measures}
+# the measure each scene's Pareto front and sentences use first
+PRIMARY_MEASURE = {"taylor_green": "velocity_error", "rotating_cylinder": "energy_error",
+                   "hydrostatic": "density_error"}
+MEASURE_TEXT = {
+    "velocity_error": "velocity L2 error against the exact field (last frame)",
+    "energy_error": "kinetic-energy error",
+    "density_error": "mean compression at rest",
+    "rest_speed": "spurious speed at rest / √(2|g|H)",
+    "enstrophy_ratio": "late enstrophy / the finest none run's",
+}
+
+
+def measures_of(scene):
+    """The error measures of a scene, its primary one first."""
+    if scene == "taylor_green":
+        return ["velocity_error", "energy_error"]
+    if scene == "rotating_cylinder":
+        return ["energy_error"]
+    if scene == "hydrostatic":
+        return ["density_error", "rest_speed"]
+    return ["energy_error"]
+
+
+# --- tables -----------------------------------------------------------------------------------
+
+def _base_row(run, keys, pkeys):
+    return {"entry": run.entry or run.scene, "scene": run.scene, "method": run.method,
+            "label": run.label, "path": run.path,
+            **{k: param_value(run, k) if k in run.params else math.nan for k in pkeys},
+            **_axis_values(run, keys)}
+
+
+def _param_keys(runs):
+    keys = []
+    for r in runs:
+        keys += [k for k in sorted(r.params) if k not in keys]
+    return keys
+
+
+def _cost(meta):
+    loop = float(meta.get("loop_seconds") or 0.0)
+    return {"status": meta.get("status"), "reason": meta.get("reason", ""),
+            "end_time_reached": meta.get("end_time_reached"), "steps": meta.get("steps"),
+            "n_fluid": meta.get("n_fluid"), "loop_seconds": loop,
+            "fluid_particle_steps": float(meta.get("fluid_particle_steps_per_second") or 0) * loop,
+            "peak_rss_mb": meta.get("peak_rss_mb", math.nan),
+            "mean_density_iterations": meta.get("mean_density_iterations")}
+
+
+def _finest_none(runs, loaded, entry):
+    """The energy table of the entry's finest (smallest radius, then cheapest) none run."""
+    best = None
+    for r in runs:
+        meta, energy = loaded[r.path]
+        if r.entry != entry or r.method != "none" or meta is None or \
+                meta.get("status") != "completed":
+            continue
+        key = (meta["config"]["particle_radius"], -float(meta.get("loop_seconds") or 0))
+        if best is None or key < best[0]:
+            best = (key, energy, r.path)
+    return (best[1], best[2]) if best else (None, None)
+
+
+def tradeoff_table(plan, results, variant):
+    cfg = plan.config["tradeoff"][variant]
+    runs = sweep_runs(plan, "tradeoff", variant)
+    keys, pkeys = axis_keys(cfg), _param_keys(runs)
+    loaded = {r.path: read_run(results, r) for r in runs}
+    refs = {e: _finest_none(runs, loaded, e) for e in {r.entry for r in runs}}
+
+    def measure(r, meta, energy):
+        finished = meta.get("status") == "completed"
+        if r.scene in KNOWN_ANSWERS:
+            m = KNOWN_ANSWERS[r.scene](Path(results) / r.path, meta, energy)
+        else:
+            ref, ref_path = refs[r.entry]
+            # the reference itself has no error to show (it is the answer)
+            m = reference_measures(energy, ref if r.path != ref_path else None)
+            m["reference"] = "(this run)" if r.path == ref_path else ref_path or ""
+        if not finished:     # a diverged run has no error to put on a front
+            m = {k: (math.nan if isinstance(v, float) else v) for k, v in m.items()}
+        return {"particle_radius": meta["config"]["particle_radius"], **m}
+
+    return _table(runs, loaded, keys, pkeys, measure)
+
+
+def _table(runs, loaded, keys, pkeys, measure):
+    """One row per run: its entry, method, params and axis values, its cost, then what
+    measure(run, meta, energy) gives; a run without run.json is 'missing'."""
+    rows = []
+    for r in runs:
+        meta, energy = loaded[r.path]
+        row = _base_row(r, keys, pkeys)
+        if meta is None:
+            rows.append({**row, "status": "missing", "reason": "no run.json"})
+            continue
+        rows.append({**row, **_cost(meta), **measure(r, meta, energy)})
+    return pd.DataFrame(rows)
+
+
+def extremes_table(plan, results, variant):
+    cfg = plan.config["extremes"][variant]
+    runs = sweep_runs(plan, "extremes", variant)
+    keys, pkeys = axis_keys(cfg), _param_keys(runs)
+    loaded = {r.path: read_run(results, r) for r in runs}
+
+    def late_mean(energy):
+        t = energy["time"]
+        return float(energy[t >= 0.75 * t.iloc[-1]]["kinetic_energy"].mean())
+
+    none_late = {}
+    for r in runs:
+        meta, energy = loaded[r.path]
+        if r.method == "none" and meta is not None and meta.get("status") == "completed":
+            none_late[(r.entry, tuple(_axis_values(r, keys).items()))] = late_mean(energy)
+
+    def measure(r, meta, energy):
+        base = none_late.get((r.entry, tuple(_axis_values(r, keys).items())))
+        return {"max_speed": float(energy["max_speed"].max()),
+                "max_density_error": float(energy["density_error_max"].max()),
+                "late_energy_ratio": late_mean(energy) / base
+                if base and meta.get("status") == "completed" else math.nan}
+
+    return _table(runs, loaded, keys, pkeys, measure)
+
+
+# --- the Pareto front and the answers ---------------------------------------------------------
+
+def pareto_front(cost, error):
+    """Indices of the points no other point beats in both cost and error (lower is better),
+    ordered by cost. Points with a non-finite cost or error are left out."""
+    cost, error = np.asarray(cost, dtype=float), np.asarray(error, dtype=float)
+    ok = np.flatnonzero(np.isfinite(cost) & np.isfinite(error))
+    order = ok[np.lexsort((error[ok], cost[ok]))]
+    front, best = [], math.inf
+    for i in order:
+        if error[i] < best:
+            front.append(int(i))
+            best = error[i]
+    return front
+
+
+def setting_text(row, keys):
+    parts = [row["label"]]
+    for k in keys:
+        v = row.get(k)
+        if v is not None and not (isinstance(v, float) and math.isnan(v)):
+            parts.append(f"{k.split('.')[-1]} = {fmt_value(v)}")
+    return ", ".join(parts)
+
+
+def tradeoff_answers(table, cfg, thresholds=(0.05, 0.2)):
+    """Per scene entry, the sentences that answer the user's question, with the numbers from
+    table."""
+    keys = ["particle_radius"] + [k for k in axis_keys(cfg) if k != "particle_radius"]
+    out = {}
+    for entry, t in table.groupby("entry", sort=False):
+        measure = measures_of(t["scene"].iloc[0])[0]
+        if measure not in t:
+            continue
+        ok = t[(t["status"] == "completed") & np.isfinite(t[measure].astype(float))]
+        lines = []
+        for thr in thresholds:
+            good = ok[ok[measure] <= thr]
+            if good.empty:
+                best = ok.loc[ok[measure].idxmin()] if not ok.empty else None
+                lines.append(f"No setting reaches {MEASURE_TEXT[measure]} ≤ {thr:.0%}"
+                             + (f" (the best: {best[measure]:.3g}, {setting_text(best, keys)}, "
+                                f"{best['loop_seconds']:.3g} s)." if best is not None else "."))
+            else:
+                c = good.loc[good["loop_seconds"].idxmin()]
+                lines.append(f"Cheapest setting with {MEASURE_TEXT[measure]} ≤ {thr:.0%}: "
+                             f"{setting_text(c, keys)} ({c[measure]:.3g}, {c['loop_seconds']:.3g} s "
+                             f"of loop).")
+        none = ok[ok["method"] == "none"]
+        beats = []
+        for _, r in ok[ok["method"] != "none"].iterrows():
+            finer = none[(none["particle_radius"] < r["particle_radius"] - 1e-12)
+                         & (none["loop_seconds"] > r["loop_seconds"])
+                         & (none[measure] >= r[measure])]
+            if not finer.empty:
+                n = finer.loc[finer[measure].idxmin()]
+                beats.append((r, n))
+        if beats:
+            r, n = min(beats, key=lambda rn: rn[0][measure])
+            lines.append(f"{len(beats)} coarse VC/MP run(s) reach the accuracy of a finer none "
+                         f"run at less cost; the most accurate: {setting_text(r, keys)} "
+                         f"({r[measure]:.3g} in {r['loop_seconds']:.3g} s) against none at "
+                         f"particle_radius = {fmt_value(n['particle_radius'])} ({n[measure]:.3g} "
+                         f"in {n['loop_seconds']:.3g} s).")
+        else:
+            lines.append("No coarse VC or MP run reaches the accuracy of a finer none run at "
+                         "less cost.")
+        out[entry] = lines
+    return out
+
+
+def families(runs_table):
+    """Stability-map panels: (method, the non-primary params' values) -> rows."""
+    out = {}
+    for _, row in runs_table.iterrows():
+        key_p, _ = primary_of(row["method"])
+        others = tuple((k, row[k]) for k in runs_table.columns
+                       if k in _FAMILY_KEYS and k != key_p and isinstance(row.get(k), str))
+        out.setdefault((row["method"], others), []).append(row)
+    return out
+
+
+_FAMILY_KEYS = ("profile", "reading", "boundary_terms")
+
+
+def stability_answers(table, cfg, readings=()):
+    """Per scene entry, one sentence per panel: where runs diverged, and the linear estimate
+    beside it."""
+    return {entry: _stability_lines(t, readings, axis_keys(cfg))
+            for entry, t in table.groupby("entry", sort=False)}
+
+
+def _stability_lines(table, readings, axes=()):
+    lines = []
+    for (method, others), rows in families(table).items():
+        df = pd.DataFrame(rows)
+        key, sym = primary_of(method)
+        name = label_of(method) + (" (" + ", ".join(str(v) for _, v in others) + ")"
+                                   if others else "")
+        div = df[df["status"] == "diverged"]
+        text = f"{name}: {len(div)} of {len(df)} runs diverged"
+        if not div.empty:
+            where = []
+            for _, r in div.iterrows():
+                at = ([f"{sym} = {r[key]:g}"] if key else []) + \
+                    [f"{a.split('.')[-1]} = {fmt_value(r[a])}" for a in axes if a in r
+                     and pd.notna(r[a]) and df[a].nunique() > 1]
+                where.append(f"{', '.join(at) or 'the only setting'} (at "
+                             f"{r['end_time_reached']:.3g} s)")
+            text += ": " + "; ".join(where[:8]) + ("; …" if len(where) > 8 else "")
+        est = linear_limit(method, dict(others), readings)
+        if est is not None:
+            text += (f"; the linear estimate: stable for {sym} < {est:.3g}" if est > 0
+                     else f"; the linear estimate: unstable at every {sym} > 0")
+        lines.append(text + ".")
+    return lines
+
+
+def linear_limit(method, others, readings):
+    """VC's linear stability limit on α for a profile and reading (sph.study.readings), or
+    None where no estimate exists."""
+    if method != "velocity_correction":
+        return None
+    profile, reading = others.get("profile", "free_vortex"), others.get("reading", "restore")
+    for r in readings:
+        if r["profile"] == profile and r["reading"] == reading:
+            return r["alpha_limit"]
+    return None
+

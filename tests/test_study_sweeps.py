@@ -1,0 +1,132 @@
+"""The sweeps' pieces (sph.study.sweeps, plan.sweep_settings): the Pareto front against a
+hand-made set of points, the axis designs, the error measures against fields whose error is
+known, and the plan's checks of a sweep config. The sweeps end to end: tests/test_workflow.py."""
+import copy
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from sph.frames import _save_polydata
+from sph.schema import ConfigError
+from sph.study import sweeps
+from sph.study.plan import sweep_settings, validate_config
+
+ROOT = Path(__file__).resolve().parents[1]
+BASE = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+
+
+def test_pareto_front_of_hand_made_points():
+    cost = [1, 2, 3, 4, 2, math.nan, 5, 1, 6]
+    error = [0.5, 0.3, 0.4, 0.1, 0.6, 0.01, math.inf, 0.45, 0.1]
+    # (1, 0.45) beats (1, 0.5); (3, 0.4) and (2, 0.6) are dominated; (6, 0.1) ties (4, 0.1)
+    # at a higher cost; non-finite points are left out
+    assert sweeps.pareto_front(cost, error) == [7, 1, 3]
+    assert sweeps.pareto_front([], []) == []
+    # every point of a strictly better-when-dearer set is on the front
+    assert sweeps.pareto_front([1, 2, 3], [3, 2, 1]) == [0, 1, 2]
+
+
+def test_axis_designs():
+    axes = {"a": [1, 2, 3], "b": ["x", "y"]}
+    assert sweep_settings(axes, "one_at_a_time") == [
+        {"a": 1, "b": "x"}, {"a": 2, "b": "x"}, {"a": 3, "b": "x"}, {"a": 1, "b": "y"}]
+    assert len(sweep_settings(axes, "product")) == 6
+    assert sweep_settings({}, "product") == [{}]
+
+
+def _taylor_green_run(tmp_path, scale_velocity=1.0, energy_factor=1.0):
+    """A run directory whose last frame holds the exact Taylor–Green field × scale_velocity."""
+    U, L, nu, t = 1.0, 1.0, 0.01, 0.5
+    k = 2 * math.pi / L
+    rng = np.random.default_rng(0)
+    x = rng.uniform(0, L, size=(4000, 3))
+    a = U * math.exp(-2 * nu * k * k * t)
+    u = np.stack([a * np.sin(k * x[:, 0]) * np.cos(k * x[:, 1]),
+                  -a * np.cos(k * x[:, 0]) * np.sin(k * x[:, 1]), np.zeros(len(x))], axis=1)
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    _save_polydata(frames / "fluid_00000.vtp", x, {"velocity": scale_velocity * u})
+    (frames / "frames.json").write_text(json.dumps([{"time": t, "fluid": "fluid_00000.vtp",
+                                                     "solids": None}]))
+    times = np.linspace(0, t, 11)
+    e = 10.0 * np.exp(-16 * math.pi ** 2 * nu * times / L ** 2)
+    e[1:] *= energy_factor
+    energy = pd.DataFrame({"time": times, "kinetic_energy": e})
+    meta = {"config": {"initial_velocity": {"amplitude": U, "period": L}, "viscosity": nu}}
+    return tmp_path, meta, energy
+
+
+def test_taylor_green_measures_of_the_exact_field_are_zero(tmp_path):
+    m = sweeps.taylor_green_measures(*_taylor_green_run(tmp_path))
+    assert m["velocity_error"] < 1e-6          # float32 frames
+    assert m["energy_error"] < 1e-12
+    assert m["velocity_error_time"] == 0.5
+
+
+def test_taylor_green_measures_of_a_scaled_field(tmp_path):
+    m = sweeps.taylor_green_measures(*_taylor_green_run(tmp_path, 0.9, 0.81))
+    assert m["velocity_error"] == pytest.approx(0.1, abs=1e-6)
+    assert m["energy_error"] == pytest.approx(0.19, abs=1e-12)
+
+
+def test_reference_measures():
+    t = np.linspace(0, 2, 21)
+    ref = pd.DataFrame({"time": t, "kinetic_energy": 1 + t, "enstrophy": 2 + t})
+    same = sweeps.reference_measures(ref, ref)
+    assert same == {"energy_error": 0.0, "enstrophy_ratio": 1.0}
+    more = sweeps.reference_measures(ref.assign(kinetic_energy=1.1 * (1 + t),
+                                                enstrophy=3 * (2 + t)), ref)
+    assert more["energy_error"] == pytest.approx(0.1)
+    assert more["enstrophy_ratio"] == pytest.approx(3.0)
+    # a run that stopped half way is compared on the rows it reached
+    half = sweeps.reference_measures(ref[ref["time"] <= 1.0], ref)
+    assert half["energy_error"] == pytest.approx(0.0)
+
+
+def _sweep_config(**small):
+    cfg = copy.deepcopy(BASE)
+    cfg["tradeoff"]["small"].update(small)
+    for s in ("tradeoff", "extremes"):
+        cfg[s]["full"]["enabled"] = False
+    cfg["extremes"]["small"]["enabled"] = False
+    return cfg
+
+
+def test_a_sweep_plans_every_entry_method_and_setting():
+    cfg = _sweep_config(scenes=[{"name": "taylor_green", "axes": {"particle_radius": [
+        0.015625, 0.0208333]}}], axes={"cfl_factor": [0.5, 1.0]},
+        methods=[{"method": "none", "params": {}},
+                 {"method": "vc", "params": {"relax_factor": [0.2, 0.4]}}])
+    plan = validate_config(cfg)
+    runs = plan.group("tradeoff_small")
+    assert len(runs) == 3 * 3             # (none + 2 α) × (base + 1 radius + 1 CFL)
+    assert len({r.path for r in runs}) == len(runs)
+    one = [r for r in runs if r.method == "velocity_correction"
+           and r.params["relax_factor"] == 0.2 and dict(r.overrides)["cfl_factor"] == 1.0]
+    assert len(one) == 1 and "cfl_factor=1" in one[0].tag and "particle_radius=0.015625" in one[0].tag
+    # the study's own runs are not changed by a sweep
+    assert len(plan.study()) == 22
+
+
+def test_two_entries_of_one_scene_need_ids():
+    entry = {"name": "dam_break", "axes": {"cfl_factor": [0.5]}}
+    cfg = _sweep_config(scenes=[entry, copy.deepcopy(entry)])
+    with pytest.raises(ConfigError, match=r"tradeoff\.small\.scenes\.1.*id"):
+        validate_config(cfg)
+    cfg = _sweep_config(scenes=[entry, {**copy.deepcopy(entry), "id": "dam_break_2"}])
+    plan = validate_config(cfg)
+    assert {r.entry for r in plan.group("tradeoff_small")} == {"dam_break", "dam_break_2"}
+
+
+def test_a_bad_axis_value_stops_the_plan_naming_the_entry():
+    cfg = _sweep_config(scenes=[{"name": "dam_break", "axes": {"cfl_factor": [0.5, -1.0]}}])
+    with pytest.raises(ConfigError, match=r"tradeoff\.small\.scenes\.0 \(dam_break\).*cfl_factor"):
+        validate_config(cfg)
+    cfg = _sweep_config(scenes=[{"name": "taylor_green", "axes": {"particle_radius": [0.04]}}])
+    with pytest.raises(ConfigError, match="period"):      # too coarse for the periodic box
+        validate_config(cfg)

@@ -1,0 +1,70 @@
+# The two sweeps of issue 17: accuracy against cost (tradeoff) and where each method stops
+# being stable (extremes). The small variants feed the default report; the full ones are
+# their own targets:  snakemake --cores 2 tradeoff  |  snakemake --cores 2 extremes
+
+
+rule sweep_table:
+    input:
+        runs=lambda w: run_files(PLAN.group(f"{w.sweep}_{w.variant}")),
+        frames=lambda w: run_files(PLAN.group(f"{w.sweep}_{w.variant}"), "frames"),
+        code=STUDY_CODE,
+    output:
+        f"{RESULTS}/tables/{{sweep}}_{{variant}}.csv",
+    wildcard_constraints:
+        sweep="|".join(SWEEPS),
+        variant="|".join(VARIANTS),
+    log:
+        "logs/sweep_table_{sweep}_{variant}.log",
+    script:
+        "../scripts/sweep_table.py"
+
+
+rule sweep_figure:
+    input:
+        table=f"{RESULTS}/tables/{{sweep}}_{{variant}}.csv",
+        readings=rules.readings.output[0],
+        style=str(REPORTS / "sph.mplstyle"),
+        code=STUDY_CODE,
+    output:
+        f"{RESULTS}/figures/{{sweep}}_{{variant}}_{{entry}}.png",
+    params:
+        dpi=config["figures"]["dpi"],
+    wildcard_constraints:
+        sweep="|".join(SWEEPS),
+        variant="|".join(VARIANTS),
+    log:
+        "logs/sweep_figure_{sweep}_{variant}_{entry}.log",
+    script:
+        "../scripts/sweep_figure.py"
+
+
+# the full sweeps' own pages (the small ones are sections of results/report/index.html)
+rule sweep_page:
+    input:
+        template=str(REPORTS / "sweep_page.html.j2"),
+        sections=str(REPORTS / "sweep_sections.html.j2"),
+        style=str(REPORTS / "report_style.html.j2"),
+        readings=rules.readings.output[0],
+        code=STUDY_CODE,
+        tables=lambda w: sweep_inputs("full", w.sweep)["tables"],
+        figures=lambda w: sweep_inputs("full", w.sweep)["figures"],
+    output:
+        f"{RESULTS}/report/{{sweep}}.html",
+    params:
+        config=lambda w: config[w.sweep]["full"],
+    wildcard_constraints:
+        sweep="|".join(SWEEPS),
+    log:
+        "logs/sweep_page_{sweep}.log",
+    script:
+        "../scripts/sweep_page.py"
+
+
+rule tradeoff:
+    input:
+        f"{RESULTS}/report/tradeoff.html",
+
+
+rule extremes:
+    input:
+        f"{RESULTS}/report/extremes.html",
