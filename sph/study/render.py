@@ -171,8 +171,11 @@ def compose(rows, panel_dir, out_png, title, clim, cmap, window):
     nrow, ncol = len(rows), max(len(r) for r in rows)
     w, h = window
     dpi = 100
+    # the report shows the figure ~1050 px wide: the text scales with the figure so that it
+    # is ~12 px there
+    font = max(8.0, 12.0 * (ncol * w + 120) / 1050 * 72 / dpi)
     fig, axes = plt.subplots(nrow, ncol, figsize=(ncol * w / dpi + 1.2, nrow * (h / dpi + 0.45)
-                                                  + 0.5), squeeze=False, dpi=dpi,
+                                                  + 0.5 + font / 36), squeeze=False, dpi=dpi,
                              layout="constrained")
     for i in range(nrow):
         for j in range(ncol):
@@ -190,10 +193,12 @@ def compose(rows, panel_dir, out_png, title, clim, cmap, window):
                 ax.set_facecolor("0.93")
                 ax.text(0.5, 0.5, p.get("note", "not rendered"), ha="center", va="center",
                         transform=ax.transAxes, fontsize=8, color="0.35", wrap=True)
-            ax.set_title(p["title"] + ("\n" + p["when"] if p.get("when") else ""), fontsize=7)
+            ax.set_title(p["title"] + ("\n" + p["when"] if p.get("when") else ""), fontsize=font)
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(*clim))
-    fig.colorbar(sm, ax=axes, shrink=0.6, label="speed (m/s)")
-    fig.suptitle(title, fontsize=10)
+    bar = fig.colorbar(sm, ax=axes, shrink=0.6)
+    bar.set_label("speed (m/s)", fontsize=font)
+    bar.ax.tick_params(labelsize=0.9 * font)
+    fig.suptitle(title, fontsize=1.25 * font)
     _save_fig(fig, out_png)
 
 
@@ -254,7 +259,8 @@ def _theme(path):
     import yaml
     theme = {"background": "white", "cmap": "viridis", "fluid_opacity": 1.0,
              "solid_color": [0.55, 0.55, 0.58], "solid_opacity": 1.0, "solid_point_size": 2.0,
-             "lighting": True, "show_walls": False}
+             "lighting": True, "show_walls": False, "outline_color": [0.2, 0.2, 0.2],
+             "outline_width": 1.5}
     if path and Path(path).is_file():
         theme.update(yaml.safe_load(Path(path).read_text()) or {})
     return theme
@@ -278,6 +284,7 @@ def _worker(job_path, out_dir):
     panels = [(i, j, p) for i, row in enumerate(job["rows"]) for j, p in enumerate(row)
               if p.get("fluid")]
     meshes, lo, hi, speeds = {}, np.full(3, np.inf), np.full(3, -np.inf), []
+    top = -np.inf          # the highest fluid (99.5th percentile) or object of any panel
     for i, j, p in panels:
         fluid = pv.read(p["fluid"])
         solids = pv.read(p["solids"]) if p.get("solids") and Path(p["solids"]).is_file() else None
@@ -291,15 +298,25 @@ def _worker(job_path, out_dir):
                 solids = pv.PolyData(np.asarray(solids.points)[~wall]) if (~wall).any() else None
         if solids is not None and solids.n_points:
             frame.append(np.asarray(solids.points))
-        if not walls and fluid.n_points:
+            top = max(top, float(np.asarray(solids.points)[:, 1].max()))
+        if fluid.n_points:
             # robust to the few particles a diverging run flings away
-            pts = np.asarray(fluid.points)
-            frame.append(np.percentile(pts, [0.5, 99.5], axis=0))
-        meshes[(i, j)] = (fluid, solids)
+            pts = np.percentile(np.asarray(fluid.points), [0.5, 99.5], axis=0)
+            top = max(top, float(pts[1, 1]))
+            if not walls:
+                frame.append(pts)
+        meshes[(i, j)] = (fluid, solids, walls)
         for pts in frame:
             if len(pts):
                 lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
         speeds.append(_speed(fluid))
+    walled = any(w for _, _, w in meshes.values())
+    if walled and np.isfinite(top):
+        # a tall tank (the blocks' lid at 12 m) is cut above what moves in it: the walls'
+        # edges up to the highest fluid or object, plus a tenth of the tank's width
+        hi[1] = min(hi[1], top + 0.1 * float(max(hi[0] - lo[0], hi[2] - lo[2])))
+    outline = pv.Box(bounds=(lo[0], hi[0], lo[1], hi[1], lo[2], hi[2])).outline() \
+        if walled else None
     allv = np.concatenate(speeds) if speeds else np.zeros(1)
     vmax = job["speed_max"] or (float(np.percentile(allv, 99)) if allv.size else 1.0)
     vmax = vmax if vmax and math.isfinite(vmax) and vmax > 0 else 1.0
@@ -312,7 +329,7 @@ def _worker(job_path, out_dir):
     w, h = job["window"]
     pl = pv.Plotter(off_screen=True, window_size=(w, h))   # one GL context for every panel
     for i, j, p in panels:
-        fluid, solids = meshes[(i, j)]
+        fluid, solids, _ = meshes[(i, j)]
         fluid.point_data["speed"] = _speed(fluid)
         pl.clear_actors()
         pl.set_background(theme["background"])
@@ -327,6 +344,8 @@ def _worker(job_path, out_dir):
                         render_points_as_spheres=not surface,
                         point_size=theme["solid_point_size"],
                         style="surface" if surface else "points", show_scalar_bar=False)
+        if outline is not None:
+            pl.add_mesh(outline, color=theme["outline_color"], line_width=theme["outline_width"])
         # the same camera in every panel: along `view`, fitted to the union of all panels
         pl.camera.focal_point = tuple(center)
         pl.camera.position = tuple(center + diag * view)

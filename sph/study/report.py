@@ -9,14 +9,17 @@ import pandas as pd
 import yaml
 
 from .. import outputs
-from .plan import entry_id, figure_key, figure_specs
+from .plan import (entry_id, figure_key, figure_specs, grid_series, label_of, primary_of,
+                   swept_methods)
 
 CAPTIONS = {
     "figure1": "Figure 1 equivalent: the hemisphere tunnel at one time; one row per method "
-               "along its parameter (MP's ν_t, VC's α), from 0 (SSPH) up the study's grid. "
-               "Particles as spheres coloured by speed, solids grey.",
+               "along its parameter, from 0 (SSPH) up the study's grid. Fluid particles as "
+               "see-through spheres coloured by speed, the hemisphere's boundary particles red, "
+               "the channel's edges drawn.",
     "figure4": "Figure 4 equivalent: the falling blocks for none / MP / VC (the compared "
-               "parameters) at three times.",
+               "parameters) at three times; the blocks red, the tank's edges drawn up to the "
+               "highest fluid (the lid at 12 m is cut).",
     "figure5": "Figure 5 equivalent: the fluid's kinetic energy over time in the falling-blocks "
                "scene, none vs MP vs VC at the compared parameters (the pair the paper calls "
                "equally violent). × marks the last row of a diverged run.",
@@ -158,6 +161,18 @@ def sweep_section(plan, sweep, variant, table_csv, figure_paths, readings):
             "n_diverged": int((table["status"] == "diverged").sum()) if len(table) else 0}
 
 
+def figure1_caption(plan):
+    """Figure 1's caption with the values its rows show, read from the plan."""
+    scene = plan.config["figures"]["tunnel_scene"]
+    rows = []
+    for method in swept_methods():
+        key, sym = primary_of(method)
+        values = [v for v, _ in grid_series(plan, scene, method)]
+        if values:
+            rows.append(f"{label_of(method)} {sym} = {', '.join(f'{v:g}' for v in values)}")
+    return CAPTIONS["figure1"] + (" Rows: " + "; ".join(rows) + "." if rows else "")
+
+
 def _caption(spec, key):
     if spec is not None and spec.kind == "grid":
         return CAPTIONS[f"grid_{spec.quantity}"]
@@ -188,8 +203,8 @@ def build_context(plan, tables, figures, renders, claims_json, config_text, read
         "claims": claims,
         "readings_text": readings_text(json.loads(Path(readings_json).read_text())
                                        if readings_json else []),
-        "figures": {k: {"src": data_uri(v), "caption": _caption(specs.get(k), k)}
-                    for k, v in figures.items()},
+        "figures": {k: {"src": data_uri(v), "caption": figure1_caption(plan) if k == "figure1"
+                        else _caption(specs.get(k), k)} for k, v in figures.items()},
         "figure_key": figure_key,
         "renders": rend,
         "status": _records(study, status_cols),
