@@ -151,8 +151,9 @@ extremes:                 # where each method stops being stable; diverged runs 
     axes: {cfl_factor: [0.5, 2.0]}         # the map's y axis
     methods:
       - {method: none, params: {}}
-      - method: velocity_correction
-        params: {relax_factor: [0.6, 1.0], reading: [restore, increment]}
+      - method: velocity_correction            # literal eq. 10: linearly stable for α < 0.2
+        params: {relax_factor: [0.6, 1.0], profile: [free_vortex, literal],
+                 reading: [restore, increment]}
       - method: micropolar
         params: {transfer_coefficient: [1.0, 5.0]}
   full:

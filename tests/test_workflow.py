@@ -339,8 +339,9 @@ def test_default_and_paper_studies_plan(tmp_path, configfile):
     assert res.returncode == 0, out[-3000:]
     # 2 scenes × (none + 3 VC × 2 readings + 3 MP) + the literal profile + MP without wall
     # terms + 3 identity + 3 radius runs = 28; the small trade-off sweep: 3 scenes × 4
-    # methods × (2 + 1, 2 + 1, 1 + 1) settings = 32; the small extremes: 7 methods × 2 = 14
-    assert re.search(r"simulate\s+74\b", out)
+    # methods × (2 + 1, 2 + 1, 1 + 1) settings = 32; the small extremes: (none + 8 VC + 2 MP)
+    # × 2 CFL factors = 22
+    assert re.search(r"simulate\s+82\b", out)
 
 
 # --- the claims, on synthetic curves ------------------------------------------------------

@@ -143,10 +143,11 @@ def sweep_section(plan, sweep, variant, table_csv, figure_paths, readings):
     def axes_text(axes):
         return "; ".join(f"{k} ∈ {{{', '.join(map(str, v))}}}" for k, v in axes.items())
 
+    parts = [f"{entry_id(sc)}: {axes_text(sc['axes'])}" for sc in cfg["scenes"] if sc["axes"]]
+    if cfg["axes"]:
+        parts.append(f"every entry: {axes_text(cfg['axes'])}")
     settings = (f"Scale {cfg['scale']}; design {cfg['design'].replace('_', ' ')}. Axes: "
-                + "; ".join(f"{entry_id(sc)}: {axes_text(sc['axes'])}" for sc in cfg["scenes"]
-                            if sc["axes"])
-                + (f"; every entry: {axes_text(cfg['axes'])}" if cfg["axes"] else "") + ".")
+                + ("; ".join(parts) or "none") + ".")
     answers = tradeoff_answers(table, cfg) if sweep == "tradeoff" else \
         stability_answers(table, cfg, readings)
     figures = []
