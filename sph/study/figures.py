@@ -310,10 +310,15 @@ def stability_map(table, entry, axis, out, readings=(), dpi=None):
     t = table[table["entry"] == entry] if len(table) else table
     fams = [(k, pd.DataFrame(v)) for k, v in families(t).items() if k[0] != "none"]
     base = t[t["method"] == "none"] if len(t) else t
-    fig, axes = plt.subplots(1, max(len(fams), 1), figsize=(3.6 * max(len(fams), 1), 3.4),
-                             squeeze=False, sharey=True)
-    axes = axes[0]
+    ncol = min(3, max(len(fams), 1))                 # rows of 3: legible at the report's width
+    nrow = -(-max(len(fams), 1) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.8 * ncol, 3.2 * nrow + 0.4), squeeze=False,
+                             sharey=True)
+    for ax in axes.flat[len(fams):]:
+        ax.set_axis_off()
+    axes = axes.flatten()
     if not fams:
+        axes[0].set_axis_on()
         _empty(axes[0], f"no extremes runs of {entry}")
     for ax, ((method, others), df) in zip(axes, fams):
         key, sym = primary_of(method)
@@ -340,6 +345,7 @@ def stability_map(table, entry, axis, out, readings=(), dpi=None):
         ax.set_xlabel(f"{sym} ({key})")
         ax.set_title(_family_label(method, others), fontsize=9)
         ax.legend(fontsize=7)
-    axes[0].set_ylabel(axis)
+    for ax in axes[::ncol]:
+        ax.set_ylabel(axis)
     fig.suptitle(f"Stability: {entry}")
     save(fig, out, dpi)
