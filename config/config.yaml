@@ -91,16 +91,18 @@ claims:                   # thresholds that turn the numbers into hold / does no
 # Axes are dotted scene keys -> values; one_at_a_time varies one axis at a time around the
 # first values (the base), product runs every combination. An entry may name its own axes
 # and methods (default: the sweep's) and an id (two entries of one scene need distinct ids).
+# The entries with a CFL axis lift max_time_step (the scenes' 5 ms cap): under it, CFL
+# factors 0.5 and 1 gave the same runs on Taylor–Green and the cylinder (measured).
 tradeoff:                 # accuracy against a known answer, and its cost (docs/methods.md §7)
   small:
     scale: ci
     design: one_at_a_time
     scenes:
       - name: taylor_green                 # exact decay; r = 1/64, 1/48 m: 32, 24 per period
-        overrides: {end_time: 1.0, frames.fps: 2}
+        overrides: {end_time: 1.0, frames.fps: 2, max_time_step: 0.02}
         axes: {particle_radius: [0.015625, 0.0208333333]}
       - name: rotating_cylinder            # exact rigid rotation keeps its energy
-        overrides: {end_time: 1.0}
+        overrides: {end_time: 1.0, max_time_step: 0.02}
         axes: {particle_radius: [0.02, 0.03]}
       - name: hydrostatic                  # rest: the methods must not spoil it
         overrides: {end_time: 1.0}
@@ -116,16 +118,16 @@ tradeoff:                 # accuracy against a known answer, and its cost (docs/
     design: one_at_a_time
     scenes:
       - name: taylor_green                 # 32, 24, 48 particles per period
-        overrides: {end_time: 1.0, frames.fps: 2}
+        overrides: {end_time: 1.0, frames.fps: 2, max_time_step: 0.02}
         axes: {particle_radius: [0.015625, 0.0208333333, 0.0104166667]}
       - name: rotating_cylinder
-        overrides: {end_time: 1.0}
+        overrides: {end_time: 1.0, max_time_step: 0.02}
         axes: {particle_radius: [0.02, 0.03, 0.015]}
       - name: hydrostatic                  # 0.6 m = 15 d or 10 d: wall-fitted lattices
         overrides: {end_time: 1.0}
         axes: {particle_radius: [0.02, 0.03]}
       - name: falling_blocks               # against the finest none run of the entry
-        overrides: {end_time: 2.0}
+        overrides: {end_time: 2.0, max_time_step: 0.02}
         axes: {particle_radius: [0.15, 0.1]}  # ci box: 26 layers at 0.15
         methods:
           - {method: none, params: {}}
@@ -147,7 +149,7 @@ extremes:                 # where each method stops being stable; diverged runs 
     design: product
     scenes:
       - name: dam_break
-        overrides: {end_time: 1.0}
+        overrides: {end_time: 1.0, max_time_step: 0.05}
     axes: {cfl_factor: [0.5, 2.0]}         # the map's y axis
     methods:
       - {method: none, params: {}}
@@ -161,7 +163,7 @@ extremes:                 # where each method stops being stable; diverged runs 
     design: product
     scenes:
       - name: dam_break
-        overrides: {end_time: 1.0}
+        overrides: {end_time: 1.0, max_time_step: 0.05}
         axes: {cfl_factor: [0.25, 0.5, 1.0, 2.0]}
       - name: dam_break                    # fixed large steps (s), and a loose density solve
         id: dam_break_fixed_dt
