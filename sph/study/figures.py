@@ -346,6 +346,6 @@ def stability_map(table, entry, axis, out, readings=(), dpi=None):
         ax.set_title(_family_label(method, others), fontsize=9)
         ax.legend(fontsize=7)
     for ax in axes[::ncol]:
-        ax.set_ylabel(axis)
+        ax.set_ylabel(axis or "(one setting)")
     fig.suptitle(f"Stability: {entry}")
     save(fig, out, dpi)
