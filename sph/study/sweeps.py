@@ -347,6 +347,12 @@ def _stability_lines(table, readings, axes=()):
                 where.append(f"{', '.join(at) or 'the only setting'} (at "
                              f"{r['end_time_reached']:.3g} s)")
             text += ": " + "; ".join(where[:8]) + ("; …" if len(where) > 8 else "")
+        late = df[(df["status"] == "completed")]["late_energy_ratio"].dropna() \
+            if "late_energy_ratio" in df and method != "none" else pd.Series(dtype=float)
+        if len(late):
+            text += (f"; the finished runs' late kinetic energy is ×{late.min():.3g}"
+                     + (f"–×{late.max():.3g}" if late.max() > late.min() else "")
+                     + " none's")
         est = linear_limit(method, dict(others), readings)
         if est is not None:
             text += (f"; the linear estimate: stable for {sym} < {est:.3g}" if est > 0
