@@ -287,8 +287,8 @@ def _sweep_runs(cfg, group, add, check):
     combination × axis setting. The tag names the axis values, e.g.
     ``relax_factor=0.4,cfl_factor=0.5,particle_radius=0.0156``.
 
-    check: each scene is loaded once per axis setting (with none) and once per method
-    combination (at the base setting), not once per product: bad values still stop the
+    check: each scene is loaded once per axis setting (with the entry's first method) and
+    once per method combination (at the base setting), not once per product: bad values still stop the
     workflow before any job starts, and planning stays fast."""
     if not cfg["enabled"]:
         return
