@@ -23,7 +23,9 @@ from sph.jit import set_threads  # noqa: E402
 from sph.outputs import atomic_write_text, markdown_table, table_csv  # noqa: E402
 from sph.guards import Diverged  # noqa: E402
 from sph.scenes import load_scene  # noqa: E402
+from sph.scenes.build import taylor_green_velocity  # noqa: E402
 from sph.simulate import Simulation  # noqa: E402
+from sph.study.sweeps import relative_l2  # noqa: E402
 
 METHODS = [("none", "none", {}),
            ("VC α=0.2", "velocity_correction", {"relax_factor": 0.2}),
@@ -32,21 +34,12 @@ METHODS = [("none", "none", {}),
 SAMPLES = (0.5, 1.0)
 
 
-def exact_velocity(x, t, U, k, nu):
-    a = U * math.exp(-2 * nu * k * k * t)
-    u = np.zeros_like(x)
-    u[:, 0] = a * np.sin(k * x[:, 0]) * np.cos(k * x[:, 1])
-    u[:, 1] = -a * np.cos(k * x[:, 0]) * np.sin(k * x[:, 1])
-    return u
-
-
 def one(per_period, method, params):
     over = [("scale", "ci"), ("particle_radius", 1.0 / (2 * per_period)), ("end_time", SAMPLES[-1])]
     over += [(f"turbulence.{k}", v) for k, v in params.items()]
     scene = load_scene("taylor_green", over, method=method)
     iv = scene["initial_velocity"]
     U, L, nu = iv["amplitude"], iv["period"], scene["viscosity"]
-    k = 2 * math.pi / L
     sim = Simulation(scene)
     st = sim.st
     e0 = float((0.5 * st.mass * (st.v[:st.n] ** 2).sum(axis=1)).sum())
@@ -72,9 +65,8 @@ def one(per_period, method, params):
                 break
         if out.get("status") == "diverged":
             break
-        u = exact_velocity(st.x[:st.n], st.time, U, k, nu)
-        out[f"l2_error_t{t_sample:g}"] = float(np.sqrt(((st.v[:st.n] - u) ** 2).sum()
-                                                       / (u ** 2).sum()))
+        u = taylor_green_velocity(st.x[:st.n], U, L, nu, st.time)
+        out[f"l2_error_t{t_sample:g}"] = relative_l2(st.v[:st.n], u)
         out[f"energy_ratio_t{t_sample:g}"] = e / exact_e
     out.setdefault("status", "completed")
     out.setdefault("time", st.time)

@@ -44,16 +44,24 @@ def fluid_lattice(block, d):
     return p[keep]
 
 
+def taylor_green_velocity(x, amplitude, period, viscosity=0.0, time=0.0):
+    """The Taylor–Green vortex at x (n×3, m/s): U e^(−2νk²t) (sin kx cos ky, −cos kx sin ky, 0),
+    k = 2π/L; an exact Navier–Stokes solution (the scene's start at t = 0, its answer later)."""
+    k = 2 * math.pi / period
+    a = amplitude * math.exp(-2 * viscosity * k * k * time)
+    u = np.zeros((len(x), 3))
+    u[:, 0] = a * np.sin(k * x[:, 0]) * np.cos(k * x[:, 1])
+    u[:, 1] = -a * np.cos(k * x[:, 0]) * np.sin(k * x[:, 1])
+    return u
+
+
 def initial_velocity(scene, x, v):
     iv = scene["initial_velocity"]
     if iv["type"] == "rigid_rotation":
         om = np.array(iv["angular_velocity"])
         v += np.cross(om, x - np.array(iv["center"]))
     elif iv["type"] == "taylor_green":
-        k = 2 * math.pi / iv["period"]
-        U = iv["amplitude"]
-        v[:, 0] += U * np.sin(k * x[:, 0]) * np.cos(k * x[:, 1])
-        v[:, 1] += -U * np.cos(k * x[:, 0]) * np.sin(k * x[:, 1])
+        v[:, :2] += taylor_green_velocity(x, iv["amplitude"], iv["period"])[:, :2]
 
 
 def build_scene(scene):

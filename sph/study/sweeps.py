@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..scenes.build import taylor_green_velocity
 from .collect import frame_list, read_points, read_run
 from .plan import entry_id, fmt_value, label_of, param_value, primary_of
 
@@ -54,6 +55,11 @@ def _second_half(energy):
     return energy[energy["time"] >= 0.5 * energy["time"].iloc[-1]]
 
 
+def relative_l2(v, u):
+    """‖v − u‖₂ / ‖u‖₂ over every particle and component."""
+    return float(np.sqrt(((v - u) ** 2).sum() / (u ** 2).sum()))
+
+
 def taylor_green_measures(run_dir, meta, energy):
     cfg = meta["config"]
     iv = cfg["initial_velocity"]
@@ -68,13 +74,8 @@ def taylor_green_measures(run_dir, meta, energy):
         time, fluid, _ = frames[-1]
         x, arrays = read_points(fluid)
         if "velocity" in arrays:
-            k = 2 * math.pi / period
-            a = amplitude * math.exp(-2 * nu * k * k * time)
-            u = np.zeros_like(x, dtype=float)
-            u[:, 0] = a * np.sin(k * x[:, 0]) * np.cos(k * x[:, 1])
-            u[:, 1] = -a * np.cos(k * x[:, 0]) * np.sin(k * x[:, 1])
-            v = arrays["velocity"].astype(float)
-            out["velocity_error"] = float(np.sqrt(((v - u) ** 2).sum() / (u ** 2).sum()))
+            u = taylor_green_velocity(x.astype(float), amplitude, period, nu, time)
+            out["velocity_error"] = relative_l2(arrays["velocity"].astype(float), u)
             out["velocity_error_time"] = float(time)
     return out
 
@@ -308,6 +309,9 @@ def tradeoff_answers(table, cfg, thresholds=(0.05, 0.2)):
     return out
 
 
+_FAMILY_KEYS = ("profile", "reading", "boundary_terms")   # the params a panel fixes
+
+
 def families(runs_table):
     """Stability-map panels: (method, the non-primary params' values) -> rows."""
     out = {}
@@ -318,8 +322,6 @@ def families(runs_table):
         out.setdefault((row["method"], others), []).append(row)
     return out
 
-
-_FAMILY_KEYS = ("profile", "reading", "boundary_terms")
 
 
 def stability_answers(table, cfg, readings=()):
