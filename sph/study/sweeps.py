@@ -110,11 +110,10 @@ def reference_measures(energy, ref):
             if late_ref["enstrophy"].mean() > 0 else math.nan}
 
 
-KNOWN_ANSWERS = {"taylor_green": taylor_green_measures, "rotating_cylinder": rotation_measures,
-                 "hydrostatic": rest_measures}
-# the measure each scene's Pareto front and sentences use first
-PRIMARY_MEASURE = {"taylor_green": "velocity_error", "rotating_cylinder": "energy_error",
-                   "hydrostatic": "density_error"}
+# scene -> (its measures, the error measures drawn and judged, the primary one first)
+KNOWN_ANSWERS = {"taylor_green": (taylor_green_measures, ["velocity_error", "energy_error"]),
+                 "rotating_cylinder": (rotation_measures, ["energy_error"]),
+                 "hydrostatic": (rest_measures, ["density_error", "rest_speed"])}
 MEASURE_TEXT = {
     "velocity_error": "velocity L2 error against the exact field (last frame)",
     "energy_error": "kinetic-energy error",
@@ -125,14 +124,9 @@ MEASURE_TEXT = {
 
 
 def measures_of(scene):
-    """The error measures of a scene, its primary one first."""
-    if scene == "taylor_green":
-        return ["velocity_error", "energy_error"]
-    if scene == "rotating_cylinder":
-        return ["energy_error"]
-    if scene == "hydrostatic":
-        return ["density_error", "rest_speed"]
-    return ["energy_error"]
+    """The error measures of a scene, its primary one first (a scene without a known answer:
+    the energy error against the finest none run)."""
+    return KNOWN_ANSWERS[scene][1] if scene in KNOWN_ANSWERS else ["energy_error"]
 
 
 # --- tables -----------------------------------------------------------------------------------
@@ -185,7 +179,7 @@ def tradeoff_table(plan, results, variant):
     def measure(r, meta, energy):
         finished = meta.get("status") == "completed"
         if r.scene in KNOWN_ANSWERS:
-            m = KNOWN_ANSWERS[r.scene](Path(results) / r.path, meta, energy)
+            m = KNOWN_ANSWERS[r.scene][0](Path(results) / r.path, meta, energy)
         else:
             ref, ref_path = refs[r.entry]
             # the reference itself has no error to show (it is the answer)
