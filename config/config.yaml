@@ -133,6 +133,13 @@ tradeoff:                 # accuracy against a known answer, and its cost (docs/
           - {method: none, params: {}}
           - {method: velocity_correction, params: {relax_factor: [0.2, 0.4], reading: [restore]}}
           - {method: micropolar, params: {transfer_coefficient: [0.2]}}
+      - name: hemisphere_tunnel            # against the finest none run of the entry
+        overrides: {end_time: 2.0, max_time_step: 0.02}
+        axes: {particle_radius: [0.5, 0.25]}  # d = 1, 0.5 m: the window is a whole number of layers
+        methods:
+          - {method: none, params: {}}
+          - {method: velocity_correction, params: {relax_factor: [0.2, 0.4], reading: [restore]}}
+          - {method: micropolar, params: {transfer_coefficient: [0.2]}}
     axes:
       cfl_factor: [0.5, 0.25, 1.0]
       solver.density_tolerance: [0.0001, 0.0005, 0.005]   # 0.01 %, 0.05 %, 0.5 %
