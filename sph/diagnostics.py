@@ -52,6 +52,28 @@ def energies(st, omega, inertia=0.0):
     }
 
 
+def density_solve_pressure(st):
+    """Pressure of the last density solve per fluid particle (Pa): its acceleration
+    −Σ_F V (κ_i + κ_j) ∇W_ij is SPH's −Σ_F m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij with p = ρ0 κ
+    (ρ ≈ ρ0), and the solve stores κ·Δt² (docs/methods.md, appendix)."""
+    return st.density0 * st.warm_density[:st.n] / st.dt ** 2
+
+
+def hydrostatic_fit(x, p, box_min, box_max, radius, support, up=1):
+    """Linear fit p = p_floor + slope·h over a resting column in the box [box_min, box_max]:
+    h the height above the floor, the bulk more than two supports from the side walls and
+    between 15 % and 70 % of the depth H (highest bulk particle + r). Returns (p_floor,
+    slope, H); hydrostatics gives p_floor = ρ0|g|H and slope = −ρ0|g|."""
+    side = [a for a in range(3) if a != up]
+    lo, hi = np.asarray(box_min)[side], np.asarray(box_max)[side]
+    core = np.all((x[:, side] > lo + 2 * support) & (x[:, side] < hi - 2 * support), axis=1)
+    h = x[:, up] - box_min[up]
+    depth = h[core].max() + radius
+    bulk = core & (h > 0.15 * depth) & (h < 0.7 * depth)
+    slope, p_floor = np.polyfit(h[bulk], p[bulk], 1)
+    return float(p_floor), float(slope), float(depth)
+
+
 def energy_budget(sim, steps):
     """Step sim `steps` times, phase by phase, and account for the change of the fluid's
     kinetic energy (J) per stage: the divergence-free solve; the turbulence method's direct

@@ -19,7 +19,7 @@ def _save_polydata(path, points, arrays):
 
 
 class FrameWriter:
-    """Fluid particles (velocity; speed, vorticity and ω magnitudes) and solids every 1/fps
+    """Fluid particles (velocity; speed, vorticity and ω magnitudes; pressure) and solids every 1/fps
     seconds."""
 
     def __init__(self, out_dir, fps):
@@ -49,6 +49,7 @@ class FrameWriter:
         st = sim.st
         n = st.n
         k = len(self.index)
+        from .diagnostics import density_solve_pressure
         from .operators import difference_curl
         ff, fb = st.ff, st.fb
         difference_curl(n, st.mass, st.rho, st.v, ff.start, ff.index, ff.grad, False, st.density0,
@@ -60,6 +61,7 @@ class FrameWriter:
             "speed": np.linalg.norm(st.v[:n], axis=1),
             "vorticity": np.linalg.norm(st.curl[:n], axis=1),
             "omega": np.linalg.norm(om[:n], axis=1) if om is not None else np.zeros(n),
+            "pressure": density_solve_pressure(st),    # Pa, the last density solve's
         })
         if sim.falling or self.static_solids is None:
             solids = f"solids_{k:05d}.vtp" if sim.falling else "solids_static.vtp"

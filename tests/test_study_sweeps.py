@@ -74,6 +74,37 @@ def test_taylor_green_measures_of_a_scaled_field(tmp_path):
     assert m["energy_error"] == pytest.approx(0.19, abs=1e-12)
 
 
+def _resting_column(tmp_path, pressure_factor):
+    """A run directory whose last frame is a wall-fitted column in a 0.6 m box, 1.2 m deep,
+    carrying pressure_factor × ρ0|g|(H − h)."""
+    r, rho0, g = 0.02, 1000.0, 9.81
+    d = 2 * r
+    side = np.arange(d, 0.6 - 0.5 * d, d)
+    up = np.arange(d, 1.2 - 0.5 * d, d)
+    x = np.stack(np.meshgrid(side, up, side, indexing="ij"), axis=-1).reshape(-1, 3)
+    depth = up.max() + r
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    _save_polydata(frames / "fluid_00000.vtp", x,
+                   {"pressure": pressure_factor * rho0 * g * (depth - x[:, 1])})
+    (frames / "frames.json").write_text(json.dumps([{"time": 1.0, "fluid": "fluid_00000.vtp",
+                                                     "solids": None}]))
+    energy = pd.DataFrame({"time": [0.0, 0.5, 1.0], "density_error_avg": [0.0, 1e-3, 1e-3],
+                           "max_speed": [0.0, 0.05, 0.03]})
+    meta = {"config": {"fluid_blocks": [{"min": [0, 0, 0], "max": [0.6, 1.2, 0.6]}],
+                       "gravity": [0.0, -g, 0.0], "density0": rho0, "particle_radius": r,
+                       "boundaries": [{"min": [0, 0, 0], "max": [0.6, 1.6, 0.6]}]}}
+    return tmp_path, meta, energy
+
+
+@pytest.mark.parametrize("factor", [1.0, 1.03, 0.9])
+def test_rest_measures_of_a_known_column(tmp_path, factor):
+    m = sweeps.rest_measures(*_resting_column(tmp_path, factor))
+    assert m["floor_pressure"] == pytest.approx(abs(factor - 1.0), abs=1e-5)   # float32 frames
+    assert m["density_error"] == pytest.approx(1e-3)
+    assert m["rest_speed"] == pytest.approx(0.04 / math.sqrt(2 * 9.81 * 1.2))
+
+
 def test_reference_measures():
     t = np.linspace(0, 2, 21)
     ref = pd.DataFrame({"time": t, "kinetic_energy": 1 + t, "enstrophy": 2 + t})

@@ -442,6 +442,41 @@ def test_vc_readings_on_a_periodic_shear_mode_follow_the_linear_prediction():
     assert none == pytest.approx(1.0, rel=1e-12)                  # α = 0: the force alone
 
 
+def test_micropolar_step_limit_is_the_engine_update_on_the_damped_mode():
+    """MP's explicit (v, ω) update on a periodic lattice, one step of the engine's kernels
+    from the damped eigenmode of the lattice's largest curl eigenvalue μ_max: the mode is
+    multiplied by 1 + Δt λ₋ (docs/methods.md §2; sph.study.readings), which passes −1 exactly
+    at the step limit. ζ = 0 (its smoothing only damps). Measured: μ_max r = 0.546."""
+    from sph.operators import difference_curl
+    from sph.solvers.forces import particle_volumes
+    from sph.study.readings import _lattice, curl_spectral_radius, micropolar_step_limit
+    from sph.turbulence.micropolar import euler_angular_velocity, micropolar_rates
+    st = _lattice()
+    n, ff, fb = st.n, st.ff, st.fb
+    mu, e = curl_spectral_radius(st)
+    assert 0.4 < mu * st.radius < 0.7
+    nu_t, inv = 2.0, 0.5
+    limit = micropolar_step_limit(nu_t, inv, mu)
+    lam = -2.0 / limit                                   # λ₋
+    for factor in (0.9, 1.1):
+        dt = factor * limit
+        omega, v = e.copy(), nu_t * mu / lam * e          # (V, W) = (ν_t μ/λ₋, 1) on e
+        curl, vol = np.zeros_like(v), np.zeros(len(v))
+        a, omega_dot = np.zeros_like(v), np.zeros_like(v)
+        difference_curl(n, st.mass, st.rho, v, ff.start, ff.index, ff.grad, False, st.density0,
+                        st.vol_b, st.v_b, fb.start, fb.index, fb.grad, curl)
+        particle_volumes(n, st.mass, st.rho, vol)
+        micropolar_rates(n, st.mass, st.rho, vol, omega, curl, nu_t, 0.0, inv, dt, ff.start,
+                         ff.index, ff.w, ff.grad, False, st.density0, st.vol_b, fb.start,
+                         fb.index, fb.grad, a, omega_dot)
+        euler_angular_velocity(n, dt, omega_dot, omega)
+        v[:n] += dt * a[:n]
+        grown = float((omega[:n] * e[:n]).sum())          # e is normalised
+        assert grown == pytest.approx(1.0 + dt * lam, rel=2e-3), factor
+        assert np.linalg.norm(omega[:n] - grown * e[:n]) < 0.01 * abs(grown)
+        assert (abs(grown) < 1.0) == (factor < 1.0)
+
+
 def test_vc_initial_omega_vorticity_is_the_rigid_rotation():
     """initial_omega: vorticity starts ω at ½∇×v: Ω within 5 % inside a rigidly rotating
     block (general axis) and the rotating cylinder (away from its walls, which VC's curl

@@ -3,12 +3,14 @@ import math
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from sph.scenes import load_scene
+from sph import diagnostics
 from sph.runner import run
 
 
-def test_hydrostatic_column_settles_to_hydrostatic_pressure():
+def test_hydrostatic_column_settles_to_hydrostatic_pressure(tmp_path):
     scene = load_scene("hydrostatic", [("end_time", 3.0)])
     rows, _, summary, sim = run(scene)
     assert summary["status"] == "completed"
@@ -19,19 +21,23 @@ def test_hydrostatic_column_settles_to_hydrostatic_pressure():
     g = 9.81
     # average density error of the last solve within the solver tolerance
     assert last["density_error_avg"] <= scene["solver"]["density_tolerance"]
-    x = st.x[:n]
-    y = x[:, 1]
-    p = st.density0 * st.warm_density[:n] / st.dt ** 2     # κ = p/ρ0, stored as κ·Δt²
-    core = np.all((x[:, [0, 2]] > 2 * st.support) & (x[:, [0, 2]] < 0.6 - 2 * st.support), axis=1)
-    H = y[core].max() + st.radius                   # free surface of the core columns
+    walls = scene["boundaries"][0]
+    p = diagnostics.density_solve_pressure(st)
+    p_floor, slope, H = diagnostics.hydrostatic_fit(st.x[:n], p, walls["min"], walls["max"],
+                                                    st.radius, st.support)
     assert last["max_speed"] < 0.01 * math.sqrt(g * H)
-    bulk = core & (y > 0.15 * H) & (y < 0.7 * H)
-    slope, p_floor = np.polyfit(y[bulk], p[bulk], 1)
     # measured (r = 0.02 m, 3 s): p_floor 0.70 % and the gradient 0.65 % above ρ0·g(·H) (with
     # γ = 1 one-sheet walls: 3.8 % and 5.1 % below); the 2 % bounds leave ~1.3 points of margin
     # (a pressure 3 % off fails both)
     assert abs(p_floor - st.density0 * g * H) < 0.02 * st.density0 * g * H
     assert abs(-slope - st.density0 * g) < 0.02 * st.density0 * g
+    # a frame carries that pressure, and the trade-off sweep's measure reads it from there
+    from sph.frames import FrameWriter
+    from sph.study.sweeps import rest_measures
+    FrameWriter(tmp_path, 1.0).write(sim)
+    energy = pd.DataFrame(rows)
+    measured = rest_measures(tmp_path, {"config": scene}, energy)["floor_pressure"]
+    assert measured == pytest.approx(abs(p_floor / (st.density0 * g * H) - 1), abs=1e-5)
 
 
 def test_dam_break_energy_containment_and_front():

@@ -149,6 +149,11 @@ def test_the_small_sweeps_answer_in_the_report(study):
     assert (ext[big]["status"] == "diverged").all() and ext[big]["reason"].str.len().min() > 0
     assert (ext[~big]["status"] == "completed").all()
     assert (ext[~big & (ext["method"] == "none")]["late_energy_ratio"] == 1.0).all()
+    # the CFL rule held the finished runs near their factor (0.5); within a step the speed
+    # may still rise (measured on the full sweep at 0.5: 0.51)
+    assert ((ext[~big]["max_cfl"] > 0.1) & (ext[~big]["max_cfl"] <= 1.0)).all()
+    mp = json.loads((tables / "mp_step_limit.json").read_text())
+    assert 0.4 < mp["curl_max_r"] < 0.7
     html = (work / "results" / "report" / "index.html").read_text()
     for section in ("Speed and accuracy", "Stability", "Pareto front", "linear estimate"):
         assert section in html

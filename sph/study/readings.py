@@ -8,6 +8,13 @@ eqs. 9–10, ½∇×(Σ g δω × x) = β δω, measured on the same lattice. Wh
 grows by ΔA/(1 + β) per step under the restore reading and by ΔA/(1 − β) under the increment
 reading, whatever α; the lag u = ω − c of a mode q evolves as u ← (1 − α(1 ± β_q)) u, so the
 readings are linearly stable for 0 < α(1 ± β_q) < 2 on every lattice mode q.
+
+MP's explicit step (docs/methods.md §2) on the same lattice: with D the fluid difference curl
+(eq. 6), v̇ = ν_t D ω and ω̇ = Θ⁻¹ ν_t (D v − 2ω) are advanced together by explicit Euler. On a
+mode D e = μ e the rates are λ² + 2Θ⁻¹ν_t λ − Θ⁻¹ν_t² μ² = 0: one root grows (the exchange
+that viscosity must beat), the other, λ₋ = −ν_t (Θ⁻¹ + √(Θ⁻² + Θ⁻¹ μ²)), is damped and bounds
+the step: |1 + Δt λ₋| ≤ 1 for Δt ≤ 2/|λ₋| at the lattice's largest |μ| (ζ's smoothing, which
+only damps, left out). The largest |μ| scales as 1/r.
 """
 import math
 
@@ -101,3 +108,39 @@ def readings_table(relax_factors=(0.2, 0.4), wavenumbers=(1, 2, 4, 8, 16)):
                              "beta_max": bmax, "alpha_limit": limits[reading],
                              "spacing_per_period": float(st.period[1] / st.spacing)})
     return rows
+
+
+def curl_spectral_radius(st, iterations=200, seed=0):
+    """(μ_max, e): the largest |eigenvalue| of the fluid difference curl D on the lattice and
+    an eigenvector of D for +μ_max, by power iteration on D∘D (D is symmetric on a regular
+    lattice of equal masses)."""
+    curl, _ = _tools(st)
+    n = st.n
+    w = np.zeros_like(st.v)
+    w[:n] = np.random.default_rng(seed).standard_normal((n, 3))
+    w /= np.linalg.norm(w[:n])
+    mu2 = 0.0
+    for _ in range(iterations):
+        y = curl(curl(w))
+        mu2 = float((y[:n] * w[:n]).sum())
+        w = y / np.linalg.norm(y[:n])
+    mu = math.sqrt(mu2)
+    e = w + curl(w) / mu                       # the +μ part of w
+    return mu, e / np.linalg.norm(e[:st.n])
+
+
+def micropolar_step_limit(transfer_coefficient, inverse_inertia, curl_max):
+    """Largest Δt (s) at which MP's explicit update of (v, ω) is linearly stable on a lattice
+    whose difference curl has largest |eigenvalue| curl_max (1/m); inf for ν_t = 0."""
+    rate = transfer_coefficient * (inverse_inertia + math.sqrt(inverse_inertia ** 2
+                                                              + inverse_inertia * curl_max ** 2))
+    return 2.0 / rate if rate > 0 else math.inf
+
+
+def micropolar_reading(iterations=200):
+    """MP's step-limit constant on the ci Taylor–Green lattice: μ_max r (the limit at another
+    radius r follows from μ_max = that / r)."""
+    st = _lattice()
+    mu, _ = curl_spectral_radius(st, iterations)
+    return {"curl_max_r": mu * st.radius, "iterations": iterations,
+            "spacing_per_period": float(st.period[1] / st.spacing)}

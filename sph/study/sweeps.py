@@ -9,6 +9,8 @@ tradeoff: accuracy against a known answer, and what it cost, for every method ×
                                                E0 e^(−16π²νt/L²)
             rotating_cylinder  energy_error    |E(end)/E(0) − 1| (the exact rigid rotation keeps E)
             hydrostatic        density_error   mean average compression over the second half
+                               floor_pressure  |p_floor/(ρ0|g|H) − 1|, p_floor from a linear
+                                               fit of the last frame's pressure over the bulk
                                rest_speed      mean max speed over the second half / √(2|g|H)
             any other scene    energy_error    RMS(E − E_ref)/RMS(E_ref) on the reference's rows,
                                                E_ref the finest `none` run of the sweep
@@ -22,9 +24,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..diagnostics import hydrostatic_fit
 from ..scenes.build import taylor_green_velocity
 from .collect import frame_list, read_points, read_run
 from .plan import entry_id, fmt_value, label_of, param_value, primary_of
+from .readings import micropolar_step_limit
 
 
 def sweep_runs(plan, sweep, variant):
@@ -91,8 +95,19 @@ def rest_measures(run_dir, meta, energy):
     depth = block["max"][1] - block["min"][1]
     g = float(np.linalg.norm(cfg["gravity"]))
     late = _second_half(energy)
-    return {"density_error": float(late["density_error_avg"].mean()),
-            "rest_speed": float(late["max_speed"].mean() / math.sqrt(2 * g * depth))}
+    out = {"density_error": float(late["density_error_avg"].mean()),
+           "rest_speed": float(late["max_speed"].mean() / math.sqrt(2 * g * depth)),
+           "floor_pressure": math.nan}
+    frames = frame_list(run_dir)
+    if frames:
+        x, arrays = read_points(frames[-1][1])
+        if "pressure" in arrays:
+            walls = cfg["boundaries"][0]
+            r = cfg["particle_radius"]
+            p_floor, _, height = hydrostatic_fit(x.astype(float), arrays["pressure"].astype(float),
+                                                 walls["min"], walls["max"], r, 4 * r)
+            out["floor_pressure"] = abs(p_floor / (cfg["density0"] * g * height) - 1.0)
+    return out
 
 
 def reference_measures(energy, ref):
@@ -113,11 +128,13 @@ def reference_measures(energy, ref):
 # scene -> (its measures, the error measures drawn and judged, the primary one first)
 KNOWN_ANSWERS = {"taylor_green": (taylor_green_measures, ["velocity_error", "energy_error"]),
                  "rotating_cylinder": (rotation_measures, ["energy_error"]),
-                 "hydrostatic": (rest_measures, ["density_error", "rest_speed"])}
+                 "hydrostatic": (rest_measures, ["density_error", "floor_pressure",
+                                                 "rest_speed"])}
 MEASURE_TEXT = {
     "velocity_error": "velocity L2 error against the exact field (last frame)",
     "energy_error": "kinetic-energy error",
     "density_error": "mean compression at rest",
+    "floor_pressure": "floor pressure error |p_floor/(ρ0|g|H) − 1| (last frame)",
     "rest_speed": "spurious speed at rest / √(2|g|H)",
     "enstrophy_ratio": "late enstrophy / the finest none run's",
 }
@@ -206,7 +223,8 @@ def _table(runs, loaded, keys, pkeys, measure):
     return pd.DataFrame(rows)
 
 
-def extremes_table(plan, results, variant):
+def extremes_table(plan, results, variant, curl_max_r=None):
+    """curl_max_r: μ_max r of sph.study.readings (MP's linear step limit; None: not given)."""
     cfg = plan.config["extremes"][variant]
     runs = sweep_runs(plan, "extremes", variant)
     keys, pkeys = axis_keys(cfg), _param_keys(runs)
@@ -224,8 +242,22 @@ def extremes_table(plan, results, variant):
 
     def measure(r, meta, energy):
         base = none_late.get((r.entry, tuple(_axis_values(r, keys).items())))
+        cfg = meta["config"]
+        spacing = 2 * cfg["particle_radius"]
+        kept = len(energy) - 1 if meta.get("status") == "diverged" and len(energy) > 1 \
+            else len(energy)
+        limit = math.nan
+        if r.method == "micropolar" and curl_max_r is not None:
+            tb = cfg["turbulence"]
+            limit = micropolar_step_limit(tb["transfer_coefficient"], tb["inverse_inertia"],
+                                          curl_max_r / cfg["particle_radius"])
         return {"max_speed": float(energy["max_speed"].max()),
                 "max_density_error": float(energy["density_error_max"].max()),
+                # the engine's CFL factor reached, u_max Δt / (0.4 d) (docs/methods.md §1.7),
+                # before a diverged run's last row (the blow-up itself)
+                "max_cfl": float((energy["max_speed"] * energy["dt"])[:kept].max()
+                                 / (0.4 * spacing)),
+                "step_limit": limit,
                 "late_energy_ratio": late_mean(energy) / base
                 if base and meta.get("status") == "completed" else math.nan}
 
@@ -353,8 +385,28 @@ def _stability_lines(table, readings, axes=()):
         if est is not None:
             text += (f"; the linear estimate: stable for {sym} < {est:.3g}" if est > 0
                      else f"; the linear estimate: unstable at every {sym} > 0")
+        text += _step_limit_text(df, div, key, sym)
         lines.append(text + ".")
     return lines
+
+
+def _step_limit_text(df, div, key, sym):
+    """MP's linear step limit (the table's step_limit) beside the runs' steps and CFL."""
+    if "step_limit" not in df or not np.isfinite(df["step_limit"].astype(float)).any():
+        return ""
+    top = df.loc[df[key].astype(float).idxmax()]
+    text = (f"; the linear estimate of its explicit update: stable for Δt < "
+            f"{top['step_limit']:.3g} s at {sym} = {top[key]:g}")
+    if div.empty or "max_cfl" not in df:
+        return text
+    mean_dt = div["end_time_reached"].astype(float) / div["steps"].astype(float)
+    if (mean_dt < div["step_limit"].astype(float)).all():
+        text += f"; every diverged run stepped below its estimate (mean Δt ≤ {mean_dt.max():.3g} s)"
+    done = df[df["status"] == "completed"]["max_cfl"].dropna()
+    text += (f"; the diverged runs reached CFL {div['max_cfl'].min():.2g}–"
+             f"{div['max_cfl'].max():.2g}"
+             + (f", the finished ones at most {done.max():.2g}" if len(done) else ""))
+    return text
 
 
 def linear_limit(method, others, readings):

@@ -16,12 +16,14 @@ rule collect:
         "../scripts/collect.py"
 
 
-# VC's two readings of eq. 8 on a periodic shear mode (seconds; no simulation runs needed)
+# VC's two readings of eq. 8 on a periodic shear mode, and MP's step-limit constant on the same
+# lattice (seconds; no simulation runs needed)
 rule readings:
     input:
         code=STUDY_CODE,
     output:
-        f"{RESULTS}/tables/vc_readings.json",
+        vc=f"{RESULTS}/tables/vc_readings.json",
+        mp=f"{RESULTS}/tables/mp_step_limit.json",
     params:
         engine=ENGINE_HASH,  # rerun when the engine's sources change
     log:

@@ -8,7 +8,7 @@ rule report:
         energy=rules.collect.output.energy,
         runs=rules.collect.output.runs,
         claims=rules.claims.output[0],
-        readings=rules.readings.output[0],
+        readings=rules.readings.output.vc,
         sections=str(REPORTS / "sweep_sections.html.j2"),
         style=str(REPORTS / "report_style.html.j2"),
         sweep_tables=sweep_inputs("small")["tables"],

@@ -7,6 +7,7 @@ rule sweep_table:
     input:
         runs=lambda w: run_files(PLAN.group(f"{w.sweep}_{w.variant}")),
         frames=lambda w: run_files(PLAN.group(f"{w.sweep}_{w.variant}"), "frames"),
+        mp_step_limit=rules.readings.output.mp,
         code=STUDY_CODE,
     output:
         f"{RESULTS}/tables/{{sweep}}_{{variant}}.csv",
@@ -22,7 +23,7 @@ rule sweep_table:
 rule sweep_figure:
     input:
         table=f"{RESULTS}/tables/{{sweep}}_{{variant}}.csv",
-        readings=rules.readings.output[0],
+        readings=rules.readings.output.vc,
         style=str(REPORTS / "sph.mplstyle"),
         code=STUDY_CODE,
     output:
@@ -44,7 +45,7 @@ rule sweep_page:
         template=str(REPORTS / "sweep_page.html.j2"),
         sections=str(REPORTS / "sweep_sections.html.j2"),
         style=str(REPORTS / "report_style.html.j2"),
-        readings=rules.readings.output[0],
+        readings=rules.readings.output.vc,
         code=STUDY_CODE,
         tables=lambda w: sweep_inputs("full", w.sweep)["tables"],
         figures=lambda w: sweep_inputs("full", w.sweep)["figures"],
