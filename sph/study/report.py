@@ -114,7 +114,8 @@ SWEEP_TEXT = {
                    "the Pareto front: no run is both cheaper and more accurate than a point on "
                    "it. Diverged runs have no error and are counted in the corner.",
         "columns": ["scene", "label", "status", "particle_radius", "velocity_error",
-                    "energy_error", "density_error", "rest_speed", "enstrophy_ratio",
+                    "energy_error", "density_error", "floor_pressure", "rest_speed",
+                    "enstrophy_ratio",
                     "loop_seconds", "fluid_particle_steps", "peak_rss_mb"],
     },
     "extremes": {
@@ -126,9 +127,12 @@ SWEEP_TEXT = {
                    "the time-step axis (y). ○ finished, × diverged (time reached beside it); the "
                    "red bar is the measured boundary between the largest finished and the "
                    "smallest diverged value; the dotted line is VC's linear estimate on a "
-                   "periodic shear mode (sph.study.readings), where one exists.",
+                   "periodic shear mode (sph.study.readings), where one exists. MP's linear "
+                   "step limit (step_limit in the table, s) is given in the sentences; max_cfl "
+                   "is the CFL factor u_max Δt/(0.4 d) the run reached.",
         "columns": ["scene", "label", "status", "end_time_reached", "reason", "max_speed",
-                    "max_density_error", "late_energy_ratio", "loop_seconds"],
+                    "max_cfl", "step_limit", "max_density_error", "late_energy_ratio",
+                    "loop_seconds"],
     },
 }
 
