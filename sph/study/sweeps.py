@@ -128,7 +128,7 @@ def reference_measures(energy, ref):
 # scene -> (its measures, the error measures drawn and judged, the primary one first)
 KNOWN_ANSWERS = {"taylor_green": (taylor_green_measures, ["velocity_error", "energy_error"]),
                  "rotating_cylinder": (rotation_measures, ["energy_error"]),
-                 "hydrostatic": (rest_measures, ["density_error", "floor_pressure",
+                 "hydrostatic": (rest_measures, ["floor_pressure", "density_error",
                                                  "rest_speed"])}
 MEASURE_TEXT = {
     "velocity_error": "velocity L2 error against the exact field (last frame)",
@@ -323,11 +323,17 @@ def tradeoff_answers(table, cfg, thresholds=(0.05, 0.2)):
                 beats.append((r, n))
         if beats:
             r, n = min(beats, key=lambda rn: rn[0][measure])
+            same = none
+            for k in keys:                     # none at the VC/MP run's own setting
+                if k in none and pd.notna(r.get(k)):
+                    same = same[np.isclose(same[k].astype(float), float(r[k]))]
+            own = (f"; none at that run's own setting: {same[measure].iloc[0]:.3g} in "
+                   f"{same['loop_seconds'].iloc[0]:.3g} s" if len(same) == 1 else "")
             lines.append(f"{len(beats)} coarse VC/MP run(s) reach the accuracy of a finer none "
                          f"run at less cost; the most accurate: {setting_text(r, keys)} "
                          f"({r[measure]:.3g} in {r['loop_seconds']:.3g} s) against none at "
                          f"particle_radius = {fmt_value(n['particle_radius'])} ({n[measure]:.3g} "
-                         f"in {n['loop_seconds']:.3g} s).")
+                         f"in {n['loop_seconds']:.3g} s){own}.")
         else:
             lines.append("No coarse VC or MP run reaches the accuracy of a finer none run at "
                          "less cost.")
