@@ -31,6 +31,19 @@ def test_pareto_front_of_hand_made_points():
     assert sweeps.pareto_front([1, 2, 3], [3, 2, 1]) == [0, 1, 2]
 
 
+def test_a_pareto_figure_without_a_measured_error_still_draws(tmp_path):
+    """A measure no finished run has (every value NaN, e.g. frames not written) leaves its
+    panel empty instead of failing on a log axis."""
+    from sph.study.figures import pareto
+    table = pd.DataFrame({"entry": "hydrostatic", "scene": "hydrostatic", "method": "none",
+                          "label": "none", "status": "completed", "loop_seconds": [1.0, 2.0],
+                          "floor_pressure": math.nan, "density_error": [1e-3, 5e-4],
+                          "rest_speed": [0.02, 0.01], "particle_radius": [0.03, 0.02]})
+    out = tmp_path / "p.png"
+    pareto(table, "hydrostatic", "hydrostatic", out, axis_columns=["particle_radius"])
+    assert out.stat().st_size > 1000
+
+
 def test_axis_designs():
     axes = {"a": [1, 2, 3], "b": ["x", "y"]}
     assert sweep_settings(axes, "one_at_a_time") == [

@@ -250,15 +250,31 @@ def _family_label(method, others):
     return label_of(method) + (" (" + ", ".join(str(v) for _, v in others) + ")" if others else "")
 
 
-def _point_text(row, axis_columns):
-    """A short name of a run's setting: its method's primary parameter and the axis values."""
+_AXIS_SHORT = {"particle_radius": "r", "cfl_factor": "CFL", "density_tolerance": "tol",
+               "fixed_time_step": "Δt"}
+
+
+def _point_text(row, axis_columns, usual=None):
+    """A short name of a run's setting: its method's primary parameter and the axis values
+    that differ from the entry's usual ones (usual: column -> value; None: all of them)."""
     key, sym = primary_of(row["method"])
     parts = [label_of(row["method"]) + (f" {sym}={row[key]:g}" if key and key in row and
                                         pd.notna(row[key]) else "")]
     for c in axis_columns:
-        if c in row and pd.notna(row[c]):
-            parts.append(f"{c.split('.')[-1].replace('particle_radius', 'r')}={row[c]:g}")
+        if c in row and pd.notna(row[c]) and not (usual and usual.get(c) == row[c]):
+            name = c.split(".")[-1]
+            parts.append(f"{_AXIS_SHORT.get(name, name)}={row[c]:g}")
     return " ".join(parts)
+
+
+def _plain_log_ticks(ax):
+    """Log axes labelled 1, 2, 5 × 10^k in plain numbers (the default's minor labels collide
+    on a range of one or two decades)."""
+    from matplotlib.ticker import FormatStrFormatter, LogLocator, NullFormatter
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        axis.set_major_formatter(FormatStrFormatter("%g"))
+        axis.set_minor_formatter(NullFormatter())
 
 
 def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
@@ -272,8 +288,15 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
     axes = axes[0]
     if not measures or t.empty:
         _empty(axes[0], f"no trade-off runs of {entry}")
+    # the usual value of each axis (the one-at-a-time base): labels name only departures
+    usual = {c: t[c].mode().iloc[0] for c in axis_columns if c in t and t[c].notna().any()}
     for ax, m in zip(axes, measures):
         ok = t[(t["status"] == "completed")]
+        values = ok[m].astype(float) if len(ok) else pd.Series(dtype=float)
+        if not ((values > 0) & np.isfinite(values)).any() or \
+                not (ok["loop_seconds"].astype(float) > 0).any():
+            _empty(ax, f"{entry}: no finished run has a {m.replace('_', ' ')}")
+            continue
         for (method, others), rows in families(ok).items():
             df = pd.DataFrame(rows)
             c = color_of(method) or "#333333"
@@ -286,7 +309,7 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
             ax.step(f["loop_seconds"], f[m], where="post", color="0.3", lw=1, ls="--",
                     label="Pareto front")
             for _, row in f.iterrows():       # name the settings on the front
-                ax.annotate(_point_text(row, axis_columns), (row["loop_seconds"], row[m]),
+                ax.annotate(_point_text(row, axis_columns, usual), (row["loop_seconds"], row[m]),
                             textcoords="offset points", xytext=(4, 4), fontsize=6.5,
                             color="0.25")
         div = t[t["status"] == "diverged"]
@@ -295,6 +318,7 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
                     fontsize=8, color="#b00")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        _plain_log_ticks(ax)
         ax.set_xlabel("cost: loop wall time (s)")
         ax.set_ylabel(MEASURE_TEXT.get(m, m))
         ax.set_title(f"{entry}: {m.replace('_', ' ')}")

@@ -112,7 +112,9 @@ SWEEP_TEXT = {
         "caption": "Error against cost (loop wall time on this machine), log–log; one marker "
                    "per method (filled: restore reading, open: increment), the dashed step is "
                    "the Pareto front: no run is both cheaper and more accurate than a point on "
-                   "it. Diverged runs have no error and are counted in the corner.",
+                   "it; its points are named by method and by the axis values that differ from "
+                   "the entry's usual setting (its first values). Diverged runs have no error "
+                   "and are counted in the corner.",
         "columns": ["scene", "label", "status", "particle_radius", "velocity_error",
                     "energy_error", "density_error", "floor_pressure", "rest_speed",
                     "enstrophy_ratio",
