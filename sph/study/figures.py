@@ -272,7 +272,7 @@ def _plain_log_ticks(ax):
     on a range of one or two decades)."""
     from matplotlib.ticker import FormatStrFormatter, LogLocator, NullFormatter
     for axis in (ax.xaxis, ax.yaxis):
-        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0), numticks=40))
         axis.set_major_formatter(FormatStrFormatter("%g"))
         axis.set_minor_formatter(NullFormatter())
 
