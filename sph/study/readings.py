@@ -85,11 +85,11 @@ def shear_response(st, profile, reading, relax_factor, steps=300, window=50, for
     return rate / amplitude(alone)
 
 
-def readings_table(relax_factors=(0.2, 0.4), wavenumbers=(1, 2, 4, 8, 16)):
+def readings_table(relax_factors=(0.2, 0.4), wavenumbers=(1, 2, 4, 8, 16), st=None):
     """Rows for the report: per profile, β of the longest mode, the measured and predicted
     response per reading and α, and the linear α limit over the listed modes (0: unstable at
     any α; the measurement excites the longest mode only, so it may still be finite)."""
-    st = _lattice()
+    st = st if st is not None else _lattice()
     rows = []
     for profile in ("free_vortex", "literal"):
         betas = {m: curl_response(st, profile, m) for m in wavenumbers}
@@ -137,10 +137,10 @@ def micropolar_step_limit(transfer_coefficient, inverse_inertia, curl_max):
     return 2.0 / rate if rate > 0 else math.inf
 
 
-def micropolar_reading(iterations=200):
+def micropolar_reading(iterations=200, st=None):
     """MP's step-limit constant on the ci Taylor–Green lattice: μ_max r (the limit at another
     radius r follows from μ_max = that / r)."""
-    st = _lattice()
+    st = st if st is not None else _lattice()
     mu, _ = curl_spectral_radius(st, iterations)
     return {"curl_max_r": mu * st.radius, "iterations": iterations,
             "spacing_per_period": float(st.period[1] / st.spacing)}

@@ -2,13 +2,14 @@
 constant on the same lattice (sph.study.readings)."""
 from sph import outputs
 from sph.study import script_setup
-from sph.study.readings import micropolar_reading, readings_table
+from sph.study.readings import _lattice, micropolar_reading, readings_table
 
 script_setup(snakemake)  # noqa: F821
-rows = readings_table()
+st = _lattice()                     # one lattice for both readings
+rows = readings_table(st=st)
 for r in rows:
     print(r)
 outputs.atomic_write_json(snakemake.output.vc, rows)  # noqa: F821
-mp = micropolar_reading()
+mp = micropolar_reading(st=st)
 print(mp)
 outputs.atomic_write_json(snakemake.output.mp, mp)  # noqa: F821
