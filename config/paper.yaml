@@ -9,16 +9,8 @@ threads: 4                  # Numba threads per simulation job (capped by --core
 # The paper's own experiments, not the default study's whole grid: Figure 1 runs α and ν_t in
 # {0.2, 0.4, 0.6} beside SSPH, Figures 4-5 compare the three methods. One reading of eq. 8
 # (restore, the compared one); the increment reading and the no-wall-terms MP control stay in
-# the default study. At r = 0.1 m a 4 s tunnel run had simulated 2.0 s after 10 min on 2
-# threads (AMD EPYC, 2 cores; 180 k particles then, still growing): 11 would take ~3 h.
-scenes:
-  - name: hemisphere_tunnel
-    # the flow reaches the open end at L/U = 2.1 s; the claims' windows (the second half)
-    # then see 1.5-3 s: the wake past the hemisphere and the outflow
-    overrides: {end_time: 3.0}
-  - name: falling_blocks
-    overrides: {}
-
+# the default study. At r = 0.1 m a 4 s tunnel run had simulated 2.0 s after 2399 steps and
+# ~4 min of loop on 2 threads (AMD EPYC, 2 cores), with 180 k particles and rising.
 grid:
   - method: velocity_correction
     params:
