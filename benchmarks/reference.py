@@ -1,0 +1,309 @@
+#!/usr/bin/env python
+"""Time-to-solution against the C++ reference (SPlisHSPlasH), side by side, runs alternated.
+
+Both codes run the benchmark dam break (shared/BENCHMARK.md) from the same scene table: the
+reference's scene JSON is written here from config/scenes/dam_break.yaml at each scale
+(particle radius, tank, fluid block, ρ0, g, ν, CFL factor, step cap, DFSPH tolerances and
+iteration bounds), so neither code gets a setting the other lacks. Per scale and thread
+count, `--repeats` pairs run alternately (reference first on even repeats, ours first on odd
+ones), each as a fresh process reaped with os.wait4 (its own peak resident set).
+
+    python benchmarks/reference.py --reference /path/to/SPHSimulator
+    python benchmarks/reference.py --reference BIN --scales benchmark_20k,benchmark,benchmark_300k
+    python benchmarks/reference.py                 # no binary: says so and exits 0
+
+Figures per run: loop seconds (ours: run.json's stepping loop; the reference: its `SimStep`
+time sum, the same span), steps, mean density and divergence iterations, fluid particles,
+fluid-particle-steps/s, peak memory (interpreter or process included). Time-to-solution
+ratio = reference loop s / our loop s for the same simulated time, per pair and as the median.
+
+The two density-error measures are the same quantity: the mean over fluid particles of
+max(−r_i, 0), r_i = (1 − ρ*_i/ρ0) − (A κ)_i the Jacobi residual before the iteration's update,
+stopped when it is ≤ the tolerance (ours: `density_tolerance`, a fraction; the reference:
+`maxError` in percent of ρ0); the divergence solve likewise per Δt (ours:
+`divergence_tolerance`/Δt; the reference: `maxErrorV`/h in percent). Both means run over every
+fluid particle; both clamp the divergence source at ≥ 0 and give a particle with fewer than 20
+neighbours (fluid and wall) a zero source (ours: `divergence_source`).
+
+Writes OUT/reference.csv (one row per run) and OUT/reference.md (every repeat, the medians,
+the ratios), OUT = benchmarks/results by default; the runs' directories under
+OUT/reference_runs/.
+"""
+import argparse
+import csv
+import io
+import json
+import os
+import re
+import shutil
+import statistics
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent))
+
+import dam_break as ours  # noqa: E402  (the same child runner and our own measurement)
+from sph.outputs import atomic_write_text, git_commit  # noqa: E402
+from sph.scenes.loader import load_scene  # noqa: E402
+
+COLUMNS = ["code", "scale", "threads", "repeat", "status", "n_fluid", "n_boundary", "end_time",
+           "steps", "mean_density_iterations", "mean_divergence_iterations", "loop_seconds",
+           "fluid_particle_steps_per_second", "peak_memory_mb", "child_wall_seconds",
+           "load_before", "load_after"] + \
+          [f"reference_ms_{n}" for n in ("neighborhood_search", "pressureSolve", "divergenceSolve",
+                                         "computeNonPressureForces", "computeDFSPHFactor")]
+
+# the unit cube [-0.5, 0.5]³, outward-facing triangles; scaled and moved onto the tank
+UNIT_BOX_OBJ = """# unit cube, written by benchmarks/reference.py
+v -0.5 -0.5 0.5
+v 0.5 -0.5 0.5
+v -0.5 0.5 0.5
+v 0.5 0.5 0.5
+v -0.5 0.5 -0.5
+v 0.5 0.5 -0.5
+v -0.5 -0.5 -0.5
+v 0.5 -0.5 -0.5
+f 1 2 3
+f 3 2 4
+f 3 4 5
+f 5 4 6
+f 5 6 7
+f 7 6 8
+f 7 8 1
+f 1 8 2
+f 2 8 4
+f 4 8 6
+f 7 1 5
+f 5 1 3
+"""
+
+
+def reference_scene(scale, box_obj, end_time=None):
+    """The reference's scene JSON for our dam_break table at `scale` (same settings)."""
+    sc = load_scene("dam_break", [("scale", scale)] + ([("end_time", end_time)] if end_time else []))
+    walls = [b for b in sc["boundaries"] if b["type"] == "box_walls"]
+    blocks = [b for b in sc["fluid_blocks"] if b["type"] == "box"]
+    if len(walls) != 1 or len(sc["boundaries"]) != 1 or len(blocks) != 1 or len(sc["fluid_blocks"]) != 1:
+        raise SystemExit("reference.py: expects one box_walls tank and one box fluid block")
+    lo, hi = walls[0]["min"], walls[0]["max"]
+    s = sc["solver"]
+    cfg = {
+        "particleRadius": sc["particle_radius"],
+        "simulationMethod": 4,                                   # DFSPH
+        "gravitation": list(sc["gravity"]),
+        "timeStepSize": sc["max_time_step"],
+        "cflMethod": 1,
+        "cflFactor": sc["cfl_factor"],
+        "cflMaxTimeStepSize": sc["max_time_step"],
+        "boundaryHandlingMethod": 0,                             # boundary particles (Akinci)
+        "stopAt": sc["end_time"],
+        "enablePartioExport": False,
+        "enableVTKExport": False,
+        "DFSPH": {
+            "minIterations": s["density_min_iterations"],
+            "maxIterations": s["density_max_iterations"],
+            "maxError": 100.0 * s["density_tolerance"],          # percent of ρ0
+            "maxIterationsV": s["divergence_max_iterations"],
+            "maxErrorV": 100.0 * s["divergence_tolerance"],      # percent of ρ0 per Δt
+            "enableDivergenceSolver": True,
+        },
+    }
+    return {
+        "Configuration": cfg,
+        "Materials": [{"id": "Fluid", "density0": sc["density0"], "viscosityMethod": 1,
+                       "Standard viscosity": {"viscosity": sc["viscosity"]}}],
+        "RigidBodies": [{"geometryFile": str(box_obj),
+                         "translation": [(a + b) / 2 for a, b in zip(lo, hi)],
+                         "rotationAxis": [1, 0, 0], "rotationAngle": 0,
+                         "scale": [b - a for a, b in zip(lo, hi)],
+                         "isDynamic": False, "isWall": True, "mapInvert": True,
+                         "mapThickness": 0.0, "mapResolution": [40, 30, 15]}],
+        "FluidBlocks": [{"denseMode": 0, "start": list(blocks[0]["min"]),
+                         "end": list(blocks[0]["max"]), "translation": [0, 0, 0],
+                         "scale": [1, 1, 1]}],
+    }, sc
+
+
+_NUM = r"([-+0-9.eE]+)"
+
+
+def parse_reference_log(text):
+    """Figures from the reference's exit statistics (Timing/Counting sums and averages)."""
+    def last(pattern):
+        m = re.findall(pattern, text)
+        return float(m[-1]) if m else None
+    step_sum = last(r"Time sum: SimStep: " + _NUM + " ms")
+    step_avg = last(r"Average time: SimStep: " + _NUM + " ms")
+    out = {
+        "loop_seconds": step_sum / 1000.0 if step_sum is not None else None,
+        "steps": int(round(step_sum / step_avg)) if step_sum and step_avg else None,
+        "mean_density_iterations": last(r"Average number: DFSPH - iterations: " + _NUM),
+        "mean_divergence_iterations": last(r"Average number: DFSPH - iterationsV: " + _NUM),
+        "n_fluid": last(r"Number of fluid particles: " + _NUM),
+        "n_boundary": last(r"Number of boundary particles: " + _NUM),
+        "phase_ms": {name: last(r"Time sum: " + re.escape(name) + ": " + _NUM + " ms")
+                     for name in ("neighborhood_search", "pressureSolve", "divergenceSolve",
+                                  "computeNonPressureForces", "computeDFSPHFactor")},
+    }
+    for key in ("n_fluid", "n_boundary"):
+        if out[key] is not None:
+            out[key] = int(out[key])
+    return out
+
+
+def run_reference(binary, scene_json, threads, out, end_time):
+    if out.exists():
+        shutil.rmtree(out)
+    out.mkdir(parents=True)
+    argv = [str(binary), "--no-gui", "--no-initial-pause", "--stopAt", str(end_time),
+            "--output-dir", str(out), str(scene_json)]
+    env_threads = os.environ.get("OMP_NUM_THREADS")
+    os.environ["OMP_NUM_THREADS"] = str(threads)
+    try:
+        load_before = ours.loadavg()
+        rc, mem, wall, _ = ours.run_child(argv, out / "log.txt")
+        load_after = ours.loadavg()
+    finally:
+        if env_threads is None:
+            os.environ.pop("OMP_NUM_THREADS", None)
+        else:
+            os.environ["OMP_NUM_THREADS"] = env_threads
+    row = {"code": "SPlisHSPlasH", "threads": threads, "peak_memory_mb": mem,
+           "child_wall_seconds": wall, "load_before": load_before, "load_after": load_after,
+           "end_time": end_time}
+    figures = parse_reference_log((out / "log.txt").read_text(errors="replace"))
+    if rc != 0 or figures["loop_seconds"] is None:
+        row["status"] = f"failed (exit {rc})"
+        return row
+    row.update(status="finished", **{k: v for k, v in figures.items() if k != "phase_ms"})
+    row.update({f"reference_ms_{k}": v for k, v in figures["phase_ms"].items()})
+    if figures["n_fluid"] and figures["steps"]:
+        row["fluid_particle_steps_per_second"] = figures["n_fluid"] * figures["steps"] / row["loop_seconds"]
+    return row
+
+
+def run_ours(scale, threads, end_time, runs_dir):
+    row = ours.measure(scale, "none", threads, end_time, runs_dir)
+    row["code"] = "this project"
+    row["end_time"] = end_time
+    return row
+
+
+def fmt(v, spec):
+    return "–" if v is None or v == "" else format(v, spec)
+
+
+def report(rows, scales, threads, repeats, started, argv):
+    lines = [f"# Time-to-solution against SPlisHSPlasH ({started})", "",
+             f"Command: `python benchmarks/reference.py {' '.join(argv)}`  ",
+             f"Code: git {git_commit()}; host: {os.cpu_count()} cores.  ",
+             "Loop s: the stepping loop only (ours: run.json; the reference: its SimStep time sum). "
+             "Ratio: reference loop s / our loop s for the same simulated time (> 1: we are faster). "
+             "Both solvers stop at the same mean density error, max(−residual, 0) averaged over "
+             "the fluid (the module docstring gives both definitions).", "",
+             "| scale | threads | repeat | code | steps | iters dens / div | loop s | M FPS/s | peak MB | load |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        it = (f"{r['mean_density_iterations']:.2f} / {r['mean_divergence_iterations']:.2f}"
+              if r.get("mean_density_iterations") is not None else r.get("status", ""))
+        fps = r.get("fluid_particle_steps_per_second")
+        lines.append(f"| {r['scale']} | {r['threads']} | {r['repeat']} | {r['code']} | "
+                     f"{fmt(r.get('steps'), 'd')} | {it} | {fmt(r.get('loop_seconds'), '.1f')} | "
+                     f"{fmt(fps / 1e6 if fps else None, '.3f')} | {fmt(r.get('peak_memory_mb'), '.0f')} | "
+                     f"{r.get('load_before', '')} → {r.get('load_after', '')} |")
+    lines += ["", "## Medians and ratios", "",
+              "| scale | threads | ours loop s | reference loop s | time-to-solution ratios (per pair) | median ratio | memory ours / reference |",
+              "|---|---|---|---|---|---|---|"]
+    for s in scales:
+        for t in threads:
+            sel = [r for r in rows if r["scale"] == s and r["threads"] == t]
+            a = {k: r for r in sel if r["code"] == "this project" and r.get("loop_seconds") for k in [r["repeat"]]}
+            b = {k: r for r in sel if r["code"] == "SPlisHSPlasH" and r.get("loop_seconds") for k in [r["repeat"]]}
+            pairs = sorted(set(a) & set(b))
+            if not pairs:
+                continue
+            ratios = [b[k]["loop_seconds"] / a[k]["loop_seconds"] for k in pairs]
+            mem = statistics.median(a[k]["peak_memory_mb"] for k in pairs) / \
+                statistics.median(b[k]["peak_memory_mb"] for k in pairs)
+            lines.append(f"| {s} | {t} | {statistics.median(a[k]['loop_seconds'] for k in pairs):.1f} | "
+                         f"{statistics.median(b[k]['loop_seconds'] for k in pairs):.1f} | "
+                         f"{', '.join(f'{x:.2f}' for x in ratios)} | {statistics.median(ratios):.2f} | "
+                         f"{mem:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--reference", default=None,
+                    help="path to the reference's SPHSimulator binary (headless build)")
+    ap.add_argument("--scales", default="benchmark", help="comma list of dam_break presets")
+    ap.add_argument("--threads", default="1,2", help="comma list of thread counts")
+    ap.add_argument("--repeats", type=int, default=3, help="pairs per scale and thread count")
+    ap.add_argument("--end-time", type=float, default=None, help="simulated s (default: the preset's)")
+    ap.add_argument("--out", default=str(HERE / "results"), help="output directory")
+    a = ap.parse_args(argv)
+    binary = Path(a.reference) if a.reference else None
+    if binary is None or not binary.is_file() or not os.access(binary, os.X_OK):
+        what = "no --reference given" if binary is None else f"{binary} is not an executable file"
+        print(f"reference.py: skipped ({what}). Build SPlisHSPlasH 2.16's headless SPHSimulator "
+              "(shared/BENCHMARK.md, last section, says how) and pass its path with --reference.")
+        return 0
+    if a.repeats < 1:
+        ap.error("--repeats must be ≥ 1")
+    scales = ours.parse_list(a.scales)
+    threads = ours.parse_list(a.threads, int)
+    out = Path(a.out)
+    runs_dir = out / "reference_runs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    box_obj = runs_dir / "unit_box.obj"
+    atomic_write_text(box_obj, UNIT_BOX_OBJ)
+    started = time.strftime("%Y-%m-%d %H:%M:%S %z")
+
+    ours.warm_up("none", runs_dir)
+    scenes = {}
+    for s in scales:
+        scene, table = reference_scene(s, box_obj.resolve(), a.end_time)
+        scenes[s] = (runs_dir / f"scene_{s}.json", table["end_time"])
+        atomic_write_text(scenes[s][0], json.dumps(scene, indent=2))
+        # the reference samples its walls once per radius (cached): keep that out of the timings
+        run_reference(binary, scenes[s][0], max(threads), runs_dir / f"warmup_{s}", 0.01)
+
+    rows = []
+    for s in scales:
+        path, end_time = scenes[s]
+        for t in threads:
+            for k in range(a.repeats):
+                pair = []
+                for code in (("ref", "ours") if k % 2 == 0 else ("ours", "ref")):
+                    print(f"{s} threads={t} repeat {k}: {code} ...", flush=True)
+                    if code == "ref":
+                        row = run_reference(binary, path, t, runs_dir / f"ref_{s}_t{t}_r{k}", end_time)
+                    else:
+                        row = run_ours(s, t, end_time, runs_dir / f"ours_r{k}")
+                    row.update(scale=s, threads=t, repeat=k)
+                    pair.append(row)
+                    print(f"  {row.get('status')}: loop {fmt(row.get('loop_seconds'), '.1f')} s, "
+                          f"{fmt(row.get('steps'), 'd')} steps, peak {row['peak_memory_mb']:.0f} MB",
+                          flush=True)
+                rows += pair
+
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    atomic_write_text(out / "reference.csv", buf.getvalue())
+    md = report(rows, scales, threads, a.repeats, started, argv)
+    atomic_write_text(out / "reference.md", md)
+    print(md)
+    print(f"wrote {out / 'reference.csv'} and {out / 'reference.md'}")
+    return 0 if all(r.get("loop_seconds") for r in rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
