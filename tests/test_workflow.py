@@ -336,17 +336,18 @@ def test_surface_roughness_matches_naive():
     assert surface_roughness(flat, 0.1)[0] == pytest.approx(0.0, abs=1e-15)
 
 
-@pytest.mark.parametrize("configfile", [None, "config/paper.yaml"])
-def test_default_and_paper_studies_plan(tmp_path, configfile):
+# default: 2 scenes × (none + 3 VC × 2 readings + 3 MP) + the literal profile + MP without
+# wall terms + 3 identity + 3 radius runs = 28; paper: the paper's experiments, 2 scenes ×
+# (none + 3 VC in one reading + 3 MP) + the literal profile + 3 + 3 = 21. Both add the small
+# trade-off sweep, 3 scenes × 4 methods × (2 + 1, 2 + 1, 1 + 1) settings = 32, and the small
+# extremes, (none + 8 VC + 2 MP) × 2 CFL factors = 22.
+@pytest.mark.parametrize("configfile, simulations", [(None, 82), ("config/paper.yaml", 75)])
+def test_default_and_paper_studies_plan(tmp_path, configfile, simulations):
     args = ["--cores", "2", "-n"] + (["--configfile", str(ROOT / configfile)] if configfile else [])
     res = snakemake(tmp_path, *args)
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-3000:]
-    # 2 scenes × (none + 3 VC × 2 readings + 3 MP) + the literal profile + MP without wall
-    # terms + 3 identity + 3 radius runs = 28; the small trade-off sweep: 3 scenes × 4
-    # methods × (2 + 1, 2 + 1, 1 + 1) settings = 32; the small extremes: (none + 8 VC + 2 MP)
-    # × 2 CFL factors = 22
-    assert re.search(r"simulate\s+82\b", out)
+    assert re.search(rf"simulate\s+{simulations}\b", out)
 
 
 # --- the claims, on synthetic curves ------------------------------------------------------
