@@ -9,8 +9,8 @@ threads: 4                  # Numba threads per simulation job (capped by --core
 # The paper's own experiments, not the default study's whole grid: Figure 1 runs α and ν_t in
 # {0.2, 0.4, 0.6} beside SSPH, Figures 4-5 compare the three methods. One reading of eq. 8
 # (restore, the compared one); the increment reading and the no-wall-terms MP control stay in
-# the default study. At r = 0.1 m a 4 s tunnel run had simulated 2.0 s after 2399 steps and
-# ~4 min of loop on 2 threads (AMD EPYC, 2 cores), with 180 k particles and rising.
+# the default study: at r = 0.1 m each 4 s tunnel run took 630-781 s of loop on 2 threads
+# (AMD EPYC, 2 cores, measured), and they would add 4 of them.
 grid:
   - method: velocity_correction
     params:
