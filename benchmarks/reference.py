@@ -196,7 +196,7 @@ def fmt(v, spec):
     return "–" if v is None or v == "" else format(v, spec)
 
 
-def report(rows, scales, threads, repeats, started, argv):
+def report(rows, scales, threads, started, argv):
     lines = [f"# Time-to-solution against SPlisHSPlasH ({started})", "",
              f"Command: `python benchmarks/reference.py {' '.join(argv)}`  ",
              f"Code: git {git_commit()}; host: {os.cpu_count()} cores.  ",
@@ -220,8 +220,8 @@ def report(rows, scales, threads, repeats, started, argv):
     for s in scales:
         for t in threads:
             sel = [r for r in rows if r["scale"] == s and r["threads"] == t]
-            a = {k: r for r in sel if r["code"] == "this project" and r.get("loop_seconds") for k in [r["repeat"]]}
-            b = {k: r for r in sel if r["code"] == "SPlisHSPlasH" and r.get("loop_seconds") for k in [r["repeat"]]}
+            a = {r["repeat"]: r for r in sel if r["code"] == "this project" and r.get("loop_seconds")}
+            b = {r["repeat"]: r for r in sel if r["code"] == "SPlisHSPlasH" and r.get("loop_seconds")}
             pairs = sorted(set(a) & set(b))
             if not pairs:
                 continue
@@ -298,7 +298,7 @@ def main(argv=None):
     for r in rows:
         w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     atomic_write_text(out / "reference.csv", buf.getvalue())
-    md = report(rows, scales, threads, a.repeats, started, argv)
+    md = report(rows, scales, threads, started, argv)
     atomic_write_text(out / "reference.md", md)
     print(md)
     print(f"wrote {out / 'reference.csv'} and {out / 'reference.md'}")
