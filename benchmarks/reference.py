@@ -251,7 +251,7 @@ def main(argv=None):
     if binary is None or not binary.is_file() or not os.access(binary, os.X_OK):
         what = "no --reference given" if binary is None else f"{binary} is not an executable file"
         print(f"reference.py: skipped ({what}). Build SPlisHSPlasH 2.16's headless SPHSimulator "
-              "(shared/BENCHMARK.md, last section, says how) and pass its path with --reference.")
+              "(version 2.16, commit c5a063d, built headless: benchmarks/README.md) and pass its path with --reference.")
         return 0
     if a.repeats < 1:
         ap.error("--repeats must be ≥ 1")
