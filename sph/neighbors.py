@@ -92,25 +92,57 @@ def cell_blocks(cell_start, ncells, target, blocks):
     return nb
 
 
+@njit
+def block_regions(blocks, nblocks, q_start, counts, q_particles, slack, per_query, region):
+    """region[b] = (first, end) entries of block b's run of the scan's hits, laid one after
+    another: slack × the counts its queries had (the last scan's, an estimate) + per_query
+    per query. Returns the entries used."""
+    top = np.uint64(0)
+    for b in range(nblocks):
+        est = 0
+        for s in range(q_start[blocks[b, 0]], q_start[blocks[b, 1]]):
+            est += counts[q_particles[s]]
+        nq = q_start[blocks[b, 1]] - q_start[blocks[b, 0]]
+        region[b, 0] = top
+        top += np.uint64(int(slack * est) + per_query * nq)
+        region[b, 1] = top
+    return top
+
+
+@njit
+def regrow_regions(region, block_pairs, nblocks, top, slack, redo):
+    """Give each block that found more pairs than its region holds a new region at top, with
+    slack × its true count, and mark it for a rescan (redo); returns the new top."""
+    for b in range(nblocks):
+        redo[b] = block_pairs[b] > region[b, 1] - region[b, 0]
+        if redo[b]:
+            region[b, 0] = top
+            top += np.uint64(int(slack * block_pairs[b]) + 1)
+            region[b, 1] = top
+    return top
+
+
 @pnjit
 def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, periodic, period,
                    support, exclude_self, self_offset, blocks, nblocks, nt, cand, cand_j, need,
-                   slots, counts):
+                   redo, region, block_pairs, hits, hit_start, counts):
     """Neighbours of every query point, cell by cell: the sources of a cell's 27-cell
     neighbourhood are copied once into a contiguous buffer and tested against each query of
-    the cell. Writes up to cap source indices of query i to slots[i, :] and the true count
-    to counts[i] (a count > cap means: rescan with a larger cap); exclude_self skips source
-    i + self_offset. Block b's candidates go to its rows cand[b] (x, y, z, r²) and cand_j[b];
-    a cell with more candidates than a row holds is skipped and need[b] says how many it
-    has (rescan with longer rows). Sources are visited in cell order, then index order,
-    whatever the thread count; nt (the thread count) only interleaves the blocks."""
+    the cell. Block b (only where redo[b]) writes its queries' source indices one after
+    another into its own region hits[region[b, 0]:region[b, 1]]: query i's run starts at
+    hit_start[i], its true length is counts[i], and block_pairs[b] is the block's total (a
+    total over its region means: rescan it with a larger one); exclude_self skips source
+    i + self_offset.
+    Block b's candidates go to its rows cand[b] (x, y, z, r²) and cand_j[b]; a cell with
+    more candidates than a row holds is skipped and need[b] says how many it has (rescan
+    with longer rows). Sources are visited in cell order, then index order, whatever the
+    thread count; nt (the thread count) only interleaves the blocks."""
     h2 = support * support
-    cap = slots.shape[1]
     size = cand_j.shape[1]
     per = (nblocks + nt - 1) // nt
     for p in prange(per * nt):     # thread t gets blocks t, t + nt, ...: dense and sparse
         b = (p % per) * nt + p // per          # regions spread over all threads
-        if b >= nblocks:
+        if b >= nblocks or not redo[b]:
             continue
         bx = cand[b, 0]
         by = cand[b, 1]
@@ -118,6 +150,8 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
         r2 = cand[b, 3]
         bj = cand_j[b]
         need[b] = 0
+        pos = region[b, 0]                 # next free entry of the block's region
+        end = region[b, 1]
         for c in range(blocks[b, 0], blocks[b, 1]):
             if q_start[c + 1] == q_start[c]:
                 continue
@@ -172,24 +206,29 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                         dz = qz - bz[t]
                         r2[t] = dx * dx + dy * dy + dz * dz
                 me = i + self_offset if exclude_self else -1
-                cnt = 0
+                room = end - pos if end > pos else np.uint64(0)
+                cnt = np.uint64(0)
                 for t in range(np.uint64(m)):      # branch-free: a hit is unpredictable
                     hit = (r2[t] < h2) & (bj[t] != me)
-                    if cnt < cap:
-                        slots[i, cnt] = bj[t]
-                    cnt += hit
+                    if cnt < room:
+                        hits[pos + cnt] = bj[t]
+                    cnt += np.uint64(hit)
+                hit_start[i] = pos
                 counts[i] = cnt
+                pos += cnt
+        block_pairs[b] = pos - region[b, 0]
 
 
 @pnjit
-def write_pairs(xq, nq, xs, periodic, period, support, slots, start, index, w, grad):
-    """CSR entries of each query from its slots, with W_ij and ∇W_ij (gradient w.r.t. x_i).
+def write_pairs(xq, nq, xs, periodic, period, support, hits, hit_start, start, index, w, grad):
+    """CSR entries of each query from its run of hits, with W_ij and ∇W_ij (gradient w.r.t. x_i).
     Without periodic axes the loop is branch-free and vectorises (same bits either way)."""
     if periodic[0] or periodic[1] or periodic[2]:
         for i in prange(nq):
             s = start[i]
+            h0 = hit_start[i]
             for k in range(s, start[i + 1]):
-                j = np.uint32(slots[i, k - s])
+                j = hits[h0 + (k - s)]
                 dx, dy, dz = pair_offset(xq, i, xs, j, True, periodic, period)
                 wk, f = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
                 index[k] = j
@@ -203,8 +242,9 @@ def write_pairs(xq, nq, xs, periodic, period, support, slots, start, index, w, g
             x1 = xq[i, 1]
             x2 = xq[i, 2]
             s = start[i]
+            h0 = hit_start[i]
             for k in range(s, start[i + 1]):
-                j = np.uint32(slots[i, k - s])
+                j = hits[h0 + (k - s)]
                 dx = x0 - xs[j, 0]
                 dy = x1 - xs[j, 1]
                 dz = x2 - xs[j, 2]
@@ -332,9 +372,10 @@ class CellList:
         identity(self.cell_particles, n)
 
 
-SLOTS = 64           # initial neighbours per query kept by the scan (grows on overflow)
 BLOCK_POINTS = 512   # query points per parallel work item of the scan
 CANDIDATES = 512     # initial candidate row per work item (27 cells × ~8 points; grows)
+REGION_SLACK = 1.2   # a block's region of hits: 1.2 × its queries' last counts ...
+REGION_PER_QUERY = 4   # ... + 4 per query (a rescan when a block still overflows)
 
 
 class NeighborList:
@@ -349,8 +390,12 @@ class NeighborList:
         self.with_weight = with_weight      # keep source_weight[k] = weight[index[k]] per pair
         self.start = np.zeros(capacity + 1, dtype=np.uint64)
         self.counts = np.zeros(capacity, dtype=np.int64)
-        self.slots = np.zeros((capacity, SLOTS), dtype=np.int32)   # scan output, per query
+        self.hit_start = np.zeros(capacity, dtype=np.uint64)      # scan output, per query ...
+        self.hits = np.zeros(max(capacity * pairs_per_point, 1), dtype=np.uint32)  # ... its run
         self.blocks = np.zeros((1, 2), dtype=np.int64)
+        self.region = np.zeros((1, 2), dtype=np.uint64)
+        self.block_pairs = np.zeros(1, dtype=np.uint64)
+        self.redo = np.zeros(1, dtype=np.bool_)
         self._alloc_candidates(max(capacity // BLOCK_POINTS + 1, 1), CANDIDATES)
         self._alloc(max(capacity * pairs_per_point, 1))
         self.nnz = 0
@@ -379,28 +424,42 @@ class NeighborList:
         if self.blocks.shape[0] < g.ncells:
             self.blocks = np.zeros((g.ncells, 2), dtype=np.int64)
         nblocks = cell_blocks(qcells.cell_start, g.ncells, BLOCK_POINTS, self.blocks)
-        if self.slots.shape[0] < nq:
-            self.slots = np.zeros((nq, self.slots.shape[1]), dtype=np.int32)
+        if self.hit_start.shape[0] < nq:
+            self.hit_start = np.zeros(nq, dtype=np.uint64)
+            self.counts = np.zeros(nq, dtype=np.int64)
         if self.cand_j.shape[0] < nblocks:
             self._alloc_candidates(nblocks, self.cand_j.shape[1])
+        if self.block_pairs.shape[0] < nblocks:
+            self.region = np.zeros((nblocks, 2), dtype=np.uint64)
+            self.block_pairs = np.zeros(nblocks, dtype=np.uint64)
+            self.redo = np.zeros(nblocks, dtype=np.bool_)
+        top = block_regions(self.blocks, nblocks, qcells.cell_start, self.counts,
+                            qcells.cell_particles, REGION_SLACK, REGION_PER_QUERY, self.region)
+        self.redo[:nblocks] = True
         while True:
+            if top > self.hits.shape[0]:              # grow, keeping the runs written so far
+                hits = np.zeros(int(top * 1.1) + 1, dtype=np.uint32)
+                hits[:self.hits.shape[0]] = self.hits
+                self.hits = hits
             scan_neighbors(xq, qcells.cell_start, qcells.cell_particles, xs, cells.cell_start,
                            cells.cell_particles, g.dims, g.periodic, g.period, self.support,
                            exclude_self, self_offset, self.blocks, nblocks,
                            numba.get_num_threads(), self.cand, self.cand_j, self.need,
-                           self.slots, self.counts)
+                           self.redo, self.region, self.block_pairs, self.hits,
+                           self.hit_start, self.counts)
             longest = serial_max_int(self.need, nblocks)
-            if longest > 0:                          # a cell had more candidates than a row
+            if longest > 0:                    # a cell had more candidates than a row: all again
                 self._alloc_candidates(self.cand_j.shape[0], int(longest * 1.25) + 1)
+                self.redo[:nblocks] = True
                 continue
-            most = serial_max_int(self.counts, nq)
-            if most <= self.slots.shape[1]:
+            top = regrow_regions(self.region, self.block_pairs, nblocks, top, REGION_SLACK,
+                                 self.redo)
+            if not self.redo[:nblocks].any():
                 break
-            self.slots = np.zeros((self.slots.shape[0], int(most * 1.25) + 1), dtype=np.int32)
         self.nnz = int(prefix_sum(self.counts, nq, self.start))
         if self.nnz > self.index.shape[0]:
             self._alloc(int(self.nnz * 1.25) + 1)
-        write_pairs(xq, nq, xs, g.periodic, g.period, self.support, self.slots, self.start,
-                    self.index, self.w, self.grad)
+        write_pairs(xq, nq, xs, g.periodic, g.period, self.support, self.hits, self.hit_start,
+                    self.start, self.index, self.w, self.grad)
         if source_weight is not None:
             gather_into(self.nnz, self.index, source_weight, self.source_weight)

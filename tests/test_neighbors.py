@@ -76,14 +76,14 @@ def test_periodic_matches_brute_force_minimum_image(periodic):
 
 
 def test_dense_cluster_grows_buffers_and_keeps_order():
-    """~190 points per cell: candidate rows (512) and per-query slots (64) both overflow and
-    are regrown; the lists still equal brute force, and queries given in chunks get the
+    """~190 points per cell: candidate rows (512) and the blocks' regions of hits (first
+    sized at 4 per query) both overflow and are regrown; the lists still equal brute force, and queries given in chunks get the
     same lists in the same order."""
     rng = np.random.default_rng(11)
     x = rng.uniform(0, 0.3, (3000, 3))
     h = 0.12
     nl, _ = search(x, x, h)
-    assert nl.cand_j.shape[1] > 512 and nl.slots.shape[1] > 64
+    assert nl.cand_j.shape[1] > 512 and nl.hits.shape[0] > 3000 * 40
     assert csr_sets(nl, len(x)) == naive_neighbors(x, x, h, (False,) * 3, None, True)
     chunked = NeighborList(1000, h)        # queries given in chunks, with their offset
     lo = x.min(axis=0) - h
