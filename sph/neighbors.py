@@ -219,9 +219,20 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
         block_pairs[b] = pos - region[b, 0]
 
 
+@inline_njit
+def pair_gradient(f, xq, xs, i, j, k, wrap, periodic, period):
+    """∇W_ij (w.r.t. x_i) of pair k, query i and source j: f_k·(x_i − x_j), the bits
+    write_pairs would store. Kernels unpack a list's grad = (f, xq, xs, periodic, period,
+    wrap) once, before their prange loop (a tuple used inside it runs ~5× slower)."""
+    dx, dy, dz = pair_offset(xq, i, xs, j, wrap, periodic, period)
+    fk = f[k]
+    return fk * dx, fk * dy, fk * dz
+
+
 @pnjit
-def write_pairs(xq, nq, xs, periodic, period, support, hits, hit_start, start, index, w, grad):
-    """CSR entries of each query from its run of hits, with W_ij and ∇W_ij (gradient w.r.t. x_i).
+def write_pairs(xq, nq, xs, periodic, period, support, hits, hit_start, start, index, w, f):
+    """CSR entries of each query from its run of hits, with W_ij and the factor f of
+    ∇W_ij = f·(x_i − x_j), the gradient w.r.t. x_i (pair_gradient rebuilds it).
     Without periodic axes the loop is branch-free and vectorises (same bits either way)."""
     if periodic[0] or periodic[1] or periodic[2]:
         for i in prange(nq):
@@ -230,12 +241,10 @@ def write_pairs(xq, nq, xs, periodic, period, support, hits, hit_start, start, i
             for k in range(s, start[i + 1]):
                 j = hits[h0 + (k - s)]
                 dx, dy, dz = pair_offset(xq, i, xs, j, True, periodic, period)
-                wk, f = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
+                wk, fk = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
                 index[k] = j
                 w[k] = wk
-                grad[0, k] = f * dx
-                grad[1, k] = f * dy
-                grad[2, k] = f * dz
+                f[k] = fk
     else:
         for i in prange(nq):
             x0 = xq[i, 0]
@@ -248,12 +257,22 @@ def write_pairs(xq, nq, xs, periodic, period, support, hits, hit_start, start, i
                 dx = x0 - xs[j, 0]
                 dy = x1 - xs[j, 1]
                 dz = x2 - xs[j, 2]
-                wk, f = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
+                wk, fk = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
                 index[k] = j
                 w[k] = wk
-                grad[0, k] = f * dx
-                grad[1, k] = f * dy
-                grad[2, k] = f * dz
+                f[k] = fk
+
+
+@pnjit
+def pair_gradients(nq, start, index, grad, out):
+    """out[:, k] = ∇W of pair k (the materialised form of a list's grad)."""
+    f, xq, xs, periodic, period, wrap = grad
+    for i in prange(nq):
+        for k in range(start[i], start[i + 1]):
+            gx, gy, gz = pair_gradient(f, xq, xs, i, index[k], k, wrap, periodic, period)
+            out[0, k] = gx
+            out[1, k] = gy
+            out[2, k] = gz
 
 
 @pnjit
@@ -382,8 +401,11 @@ class NeighborList:
     """CSR neighbour list with per-pair W and ∇W; buffers grow, never shrink.
 
     start (uint64) and index (uint32) are unsigned so that Numba emits no negative-index
-    wraparound in the pair loops, and ∇W is stored by component (grad[c, k]): together about
-    twice the pair throughput of signed indices and (k, 3) rows, with the same bits."""
+    wraparound in the pair loops. ∇W_ij = f_k·(x_i − x_j) keeps only the scalar f_k per pair:
+    grad = (f, x_query, x_source, periodic, period, wrap) is what kernels take, and
+    pair_gradient(grad, i, j, k) rebuilds the vector with the bits a stored one would have
+    (the positions do not move between a build and the step's last use; 8 bytes a pair
+    instead of 24, at the same speed on the solver loops)."""
 
     def __init__(self, capacity, support, pairs_per_point=40, with_weight=False):
         self.support = support
@@ -399,6 +421,9 @@ class NeighborList:
         self._alloc_candidates(max(capacity // BLOCK_POINTS + 1, 1), CANDIDATES)
         self._alloc(max(capacity * pairs_per_point, 1))
         self.nnz = 0
+        self.nq = 0
+        empty = np.zeros((0, 3))
+        self.grad = (self.f, empty, empty, np.zeros(3, dtype=np.bool_), np.zeros(3), False)
 
     def _alloc_candidates(self, nblocks, length):
         """Per-block scratch rows of the scan (no allocation inside the kernel)."""
@@ -409,7 +434,7 @@ class NeighborList:
     def _alloc(self, nnz_cap):
         self.index = np.zeros(nnz_cap, dtype=np.uint32)
         self.w = np.zeros(nnz_cap)
-        self.grad = np.zeros((3, nnz_cap))
+        self.f = np.zeros(nnz_cap)
         self.source_weight = np.zeros(nnz_cap if self.with_weight else 1)
 
     def build(self, xq, nq, xs, cells, exclude_self, qcells=None, self_offset=0,
@@ -456,10 +481,18 @@ class NeighborList:
                                  self.redo)
             if not self.redo[:nblocks].any():
                 break
+        self.nq = nq
         self.nnz = int(prefix_sum(self.counts, nq, self.start))
         if self.nnz > self.index.shape[0]:
             self._alloc(int(self.nnz * 1.25) + 1)
         write_pairs(xq, nq, xs, g.periodic, g.period, self.support, self.hits, self.hit_start,
-                    self.start, self.index, self.w, self.grad)
+                    self.start, self.index, self.w, self.f)
+        self.grad = (self.f, xq, xs, g.periodic, g.period, bool(g.periodic.any()))
         if source_weight is not None:
             gather_into(self.nnz, self.index, source_weight, self.source_weight)
+
+    def gradients(self):
+        """∇W of every pair as a (3, nnz) array (for tests and inspection; kernels use grad)."""
+        out = np.zeros((3, self.nnz))
+        pair_gradients(self.nq, self.start, self.index, self.grad, out)
+        return out

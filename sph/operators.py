@@ -1,11 +1,14 @@
 """SPH differential operators shared by diagnostics and turbulence models."""
 from .jit import njit, pnjit, prange
+from .neighbors import pair_gradient
 
 
 @pnjit
 def difference_curl(n, mass, rho, f, ff_start, ff_index, ff_grad, with_boundary, density0, vol_b,
                     f_b, fb_start, fb_index, fb_grad, out):
     """out_i = (1/ρ_i) [Σ_F m_j (f_i − f_j) × ∇W_ij + Σ_B ρ0 V_b (f_i − f_b) × ∇W_ib]  (eq. 6)."""
+    ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
+    fb_f, fb_xq, fb_xs, fb_periodic, fb_period, fb_wrap = fb_grad
     for i in prange(n):
         cx = 0.0
         cy = 0.0
@@ -15,9 +18,8 @@ def difference_curl(n, mass, rho, f, ff_start, ff_index, ff_grad, with_boundary,
             dx = f[i, 0] - f[j, 0]
             dy = f[i, 1] - f[j, 1]
             dz = f[i, 2] - f[j, 2]
-            gx = ff_grad[0, k]
-            gy = ff_grad[1, k]
-            gz = ff_grad[2, k]
+            gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, k, ff_wrap,
+                                       ff_periodic, ff_period)
             cx += mass * (dy * gz - dz * gy)
             cy += mass * (dz * gx - dx * gz)
             cz += mass * (dx * gy - dy * gx)
@@ -28,9 +30,8 @@ def difference_curl(n, mass, rho, f, ff_start, ff_index, ff_grad, with_boundary,
                 dx = f[i, 0] - f_b[b, 0]
                 dy = f[i, 1] - f_b[b, 1]
                 dz = f[i, 2] - f_b[b, 2]
-                gx = fb_grad[0, k]
-                gy = fb_grad[1, k]
-                gz = fb_grad[2, k]
+                gx, gy, gz = pair_gradient(fb_f, fb_xq, fb_xs, i, b, k, fb_wrap,
+                                           fb_periodic, fb_period)
                 cx += mb * (dy * gz - dz * gy)
                 cy += mb * (dz * gx - dx * gz)
                 cz += mb * (dx * gy - dy * gx)

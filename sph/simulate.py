@@ -183,8 +183,9 @@ class Simulation:
 
     def compute_factors(self):
         st = self.st
-        dfsph.compute_factors(st.n, st.vol, st.ff.start, st.ff.grad, st.fb.start,
-                              st.fb.source_weight, st.fb.grad, st.factor, st.grad_sum)
+        dfsph.compute_factors(st.n, st.vol, st.ff.start, st.ff.index, st.ff.grad, st.fb.start,
+                              st.fb.index, st.fb.source_weight, st.fb.grad, st.factor,
+                              st.grad_sum)
 
     def divergence_solve(self):
         """Make the velocity divergence-free (DFSPH divergence solve, docs/methods.md §1)."""

@@ -68,11 +68,12 @@ def test_periodic_matches_brute_force_minimum_image(periodic):
     nl, period = search(x, x, h, periodic, lo, hi)
     assert csr_sets(nl, len(x)) == naive_neighbors(x, x, h, periodic, period, True)
     # the kernel gradient per pair is antisymmetric: ∇W_ij = −∇W_ji
+    grad = nl.gradients()
     for i in range(0, 500, 37):
         for k in range(nl.start[i], nl.start[i + 1]):
             j = nl.index[k]
             kk = nl.start[j] + list(nl.index[nl.start[j]:nl.start[j + 1]]).index(i)
-            assert np.allclose(nl.grad[:, k], -nl.grad[:, kk], rtol=1e-12, atol=0)
+            assert np.allclose(grad[:, k], -grad[:, kk], rtol=1e-12, atol=0)
 
 
 def test_dense_cluster_grows_buffers_and_keeps_order():
@@ -113,6 +114,7 @@ def test_stored_w_and_grad_are_the_kernel_at_each_pair(periodic):
     x[1] = x[0]                                    # a coincident pair
     h = 0.13
     nl, period = search(x, x, h, periodic, lo, hi)
+    grad = nl.gradients()              # f per pair, times x_ij rebuilt by pair_gradient
     for i in range(len(x)):
         for k in range(nl.start[i], nl.start[i + 1]):
             d = x[i] - x[nl.index[k]]
@@ -121,6 +123,6 @@ def test_stored_w_and_grad_are_the_kernel_at_each_pair(periodic):
                     d[a] -= period[a] * np.rint(d[a] / period[a])
             r = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
             assert nl.w[k] == cubic_w(r, h)
-            assert np.array_equal(nl.grad[:, k], cubic_grad_factor(r, h) * d)
+            assert np.array_equal(grad[:, k], cubic_grad_factor(r, h) * d)
     k0 = int(nl.start[0]) + nl.index[nl.start[0]:nl.start[1]].tolist().index(1)
-    assert nl.w[k0] == cubic_w(0.0, h) and not nl.grad[:, k0].any()
+    assert nl.w[k0] == cubic_w(0.0, h) and not grad[:, k0].any()

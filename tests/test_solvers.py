@@ -26,7 +26,7 @@ def _rows(nl, n):
     """Row index of every stored pair, the source index and the pair's ∇W as (nnz, 3)."""
     start = nl.start[:n + 1].astype(np.int64)
     rows = np.repeat(np.arange(n), np.diff(start))
-    return rows, nl.index[:start[-1]].astype(np.int64), nl.grad[:, :start[-1]].T
+    return rows, nl.index[:start[-1]].astype(np.int64), nl.gradients().T
 
 
 def test_pressure_velocity_is_the_pairwise_sum(splashing):

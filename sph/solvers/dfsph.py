@@ -5,6 +5,7 @@ Densities are normalised by ρ0; fluid volumes are V = m/ρ0, boundary volumes V
 The unknown k is κ = p/ρ² premultiplied by Δt (divergence) or Δt² (density).
 """
 from ..jit import njit, pnjit, prange
+from ..neighbors import pair_gradient
 
 
 @pnjit
@@ -23,27 +24,34 @@ def compute_density(n, mass, w0, ff_start, ff_w, fb_start, fb_vol, fb_w, density
 
 
 @pnjit
-def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_vol, fb_grad, factor, grad_sum):
+def compute_factors(n, vol, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_vol, fb_grad,
+                    factor, grad_sum):
     """α_i = 1 / (|G_i|² + Σ_F |V_j ∇W_ij|²), zero if the sum ≤ 1e-5, with
     G_i = Σ_F V_j ∇W_ij + Σ_B V_b ∇W_ib, kept in grad_sum for the Jacobi passes."""
+    ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
+    fb_f, fb_xq, fb_xs, fb_periodic, fb_period, fb_wrap = fb_grad
     for i in prange(n):
         gx = 0.0
         gy = 0.0
         gz = 0.0
         sq = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
-            ax = vol * ff_grad[0, k]
-            ay = vol * ff_grad[1, k]
-            az = vol * ff_grad[2, k]
+            gxk, gyk, gzk = pair_gradient(ff_f, ff_xq, ff_xs, i, ff_index[k], k, ff_wrap,
+                                          ff_periodic, ff_period)
+            ax = vol * gxk
+            ay = vol * gyk
+            az = vol * gzk
             gx += ax
             gy += ay
             gz += az
             sq += ax * ax + ay * ay + az * az
         for k in range(fb_start[i], fb_start[i + 1]):
             vb = fb_vol[k]
-            gx += vb * fb_grad[0, k]
-            gy += vb * fb_grad[1, k]
-            gz += vb * fb_grad[2, k]
+            gxk, gyk, gzk = pair_gradient(fb_f, fb_xq, fb_xs, i, fb_index[k], k, fb_wrap,
+                                          fb_periodic, fb_period)
+            gx += vb * gxk
+            gy += vb * gyk
+            gz += vb * gzk
         s = gx * gx + gy * gy + gz * gz + sq
         factor[i] = 1.0 / s if s > 1e-5 else 0.0
         grad_sum[i, 0] = gx
@@ -55,17 +63,22 @@ def compute_factors(n, vol, ff_start, ff_grad, fb_start, fb_vol, fb_grad, factor
 def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_grad,
                         fb_vol, v_b, div):
     """div_i = Σ_F V_j v_ij·∇W_ij + Σ_B V_b (v_i − v_b)·∇W_ib  (= Dρ̂/Dt, >0 compressing)."""
+    ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
+    fb_f, fb_xq, fb_xs, fb_periodic, fb_period, fb_wrap = fb_grad
     for i in prange(n):
         s = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[k]
-            s += vol * ((v[i, 0] - v[j, 0]) * ff_grad[0, k] + (v[i, 1] - v[j, 1]) * ff_grad[1, k]
-                        + (v[i, 2] - v[j, 2]) * ff_grad[2, k])
+            gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, k, ff_wrap,
+                                       ff_periodic, ff_period)
+            s += vol * ((v[i, 0] - v[j, 0]) * gx + (v[i, 1] - v[j, 1]) * gy
+                        + (v[i, 2] - v[j, 2]) * gz)
         for k in range(fb_start[i], fb_start[i + 1]):
             b = fb_index[k]
-            s += fb_vol[k] * ((v[i, 0] - v_b[b, 0]) * fb_grad[0, k]
-                              + (v[i, 1] - v_b[b, 1]) * fb_grad[1, k]
-                              + (v[i, 2] - v_b[b, 2]) * fb_grad[2, k])
+            gx, gy, gz = pair_gradient(fb_f, fb_xq, fb_xs, i, b, k, fb_wrap,
+                                       fb_periodic, fb_period)
+            s += fb_vol[k] * ((v[i, 0] - v_b[b, 0]) * gx + (v[i, 1] - v_b[b, 1]) * gy
+                              + (v[i, 2] - v_b[b, 2]) * gz)
         div[i] = s
 
 
@@ -115,15 +128,19 @@ def warm_start(n, stored, source, cap, tension, k):
 def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, grad_sum, dv):
     """dv_i = −Σ_F V_j (k_i + k_j) ∇W_ij − Σ_B V_b k_i ∇W_ib (boundaries mirror k_i),
     evaluated as −(k_i G_i + V Σ_F k_j ∇W_ij) with G_i = grad_sum_i (compute_factors)."""
+    ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
     for i in prange(n):
         ax = 0.0
         ay = 0.0
         az = 0.0
         for m in range(ff_start[i], ff_start[i + 1]):
-            kj = k[ff_index[m]]
-            ax += kj * ff_grad[0, m]
-            ay += kj * ff_grad[1, m]
-            az += kj * ff_grad[2, m]
+            j = ff_index[m]
+            kj = k[j]
+            gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, m, ff_wrap,
+                                       ff_periodic, ff_period)
+            ax += kj * gx
+            ay += kj * gy
+            az += kj * gz
         ki = k[i]
         dv[i, 0] = -(ki * grad_sum[i, 0] + vol * ax)
         dv[i, 1] = -(ki * grad_sum[i, 1] + vol * ay)
@@ -136,11 +153,14 @@ def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, grad_sum, source, fac
     """(A k)_i = Σ_F V_j (dv_i − dv_j)·∇W_ij + Σ_B V_b dv_i·∇W_ib, evaluated as
     dv_i·G_i − V Σ_F dv_j·∇W_ij; residual r = −s − A k; error_i = max(−r, 0);
     k_i ← max(k_i − relax·α_i·r, 0). With tension: |r| and no clamp."""
+    ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
     for i in prange(n):
         nb = 0.0
         for m in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[m]
-            nb += dv[j, 0] * ff_grad[0, m] + dv[j, 1] * ff_grad[1, m] + dv[j, 2] * ff_grad[2, m]
+            gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, m, ff_wrap,
+                                       ff_periodic, ff_period)
+            nb += dv[j, 0] * gx + dv[j, 1] * gy + dv[j, 2] * gz
         ak = dv[i, 0] * grad_sum[i, 0] + dv[i, 1] * grad_sum[i, 1] + dv[i, 2] * grad_sum[i, 2] \
             - vol * nb
         r = -source[i] - ak

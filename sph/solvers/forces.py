@@ -27,6 +27,7 @@ def add_viscosity(n, x, v, vol, nu, support, ff_start, ff_index, ff_grad, period
     c = 10.0 * nu
     eps = 0.01 * support * support
     wrap = periodic[0] or periodic[1] or periodic[2]
+    ff_f = ff_grad[0]                      # ∇W_ij = f_k x_ij (NeighborList.grad)
     for i in prange(n):
         ax = 0.0
         ay = 0.0
@@ -36,9 +37,10 @@ def add_viscosity(n, x, v, vol, nu, support, ff_start, ff_index, ff_grad, period
             dx, dy, dz = pair_offset(x, i, x, j, wrap, periodic, period)
             vx = (v[i, 0] - v[j, 0]) * dx + (v[i, 1] - v[j, 1]) * dy + (v[i, 2] - v[j, 2]) * dz
             s = vol[j] * vx / (dx * dx + dy * dy + dz * dz + eps)
-            ax += s * ff_grad[0, k]
-            ay += s * ff_grad[1, k]
-            az += s * ff_grad[2, k]
+            fk = ff_f[k]
+            ax += s * (fk * dx)
+            ay += s * (fk * dy)
+            az += s * (fk * dz)
         a[i, 0] += c * ax
         a[i, 1] += c * ay
         a[i, 2] += c * az

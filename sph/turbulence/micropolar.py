@@ -11,6 +11,7 @@ in the reference library, which reads its time-step size before updating it.
 """
 from ..fields import Field
 from ..jit import pnjit, prange
+from ..neighbors import pair_gradient
 from ..operators import difference_curl
 from ..solvers.forces import particle_volumes
 from ..schema import Key
@@ -24,6 +25,8 @@ def micropolar_rates(n, mass, rho, vol, omega, curl_v, transfer_coefficient, ang
     """a_i += ν_t ∇×ω (back-coupling, ω_b = 0); omega_dot_i = ω̇_i (angular acceleration);
     vol_i = m/ρ_i."""
     c_zeta = inverse_inertia * angular_viscosity / dt
+    ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
+    fb_f, fb_xq, fb_xs, fb_periodic, fb_period, fb_wrap = fb_grad
     for i in prange(n):
         wix = omega[i, 0]
         wiy = omega[i, 1]
@@ -39,9 +42,8 @@ def micropolar_rates(n, mass, rho, vol, omega, curl_v, transfer_coefficient, ang
             dx = wix - omega[j, 0]
             dy = wiy - omega[j, 1]
             dz = wiz - omega[j, 2]
-            gx = ff_grad[0, k]
-            gy = ff_grad[1, k]
-            gz = ff_grad[2, k]
+            gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, k, ff_wrap,
+                                       ff_periodic, ff_period)
             cx += mass * (dy * gz - dz * gy)         # Σ_F m_j (ω_i − ω_j) × ∇W_ij
             cy += mass * (dz * gx - dx * gz)
             cz += mass * (dx * gy - dy * gx)
@@ -53,9 +55,8 @@ def micropolar_rates(n, mass, rho, vol, omega, curl_v, transfer_coefficient, ang
             for k in range(fb_start[i], fb_start[i + 1]):
                 b = fb_index[k]
                 mb = density0 * vol_b[b]
-                gx = fb_grad[0, k]
-                gy = fb_grad[1, k]
-                gz = fb_grad[2, k]
+                gx, gy, gz = pair_gradient(fb_f, fb_xq, fb_xs, i, b, k, fb_wrap,
+                                           fb_periodic, fb_period)
                 cx += mb * (wiy * gz - wiz * gy)     # Σ_B ρ0 V_b (ω_i − 0) × ∇W_ib
                 cy += mb * (wiz * gx - wix * gz)
                 cz += mb * (wix * gy - wiy * gx)
