@@ -9,7 +9,7 @@ import numba
 import numpy as np
 
 from .jit import inline_njit, njit, pnjit, prange
-from .kernels import cubic_w_and_grad_factor
+from .kernels import cubic_w, cubic_w_and_grad_factor
 
 
 @njit
@@ -230,37 +230,38 @@ def pair_gradient(f, xq, xs, i, j, k, wrap, periodic, period):
 
 
 @pnjit
-def write_pairs(xq, nq, xs, periodic, period, support, hits, hit_start, start, index, w, f):
-    """CSR entries of each query from its run of hits, with W_ij and the factor f of
-    ∇W_ij = f·(x_i − x_j), the gradient w.r.t. x_i (pair_gradient rebuilds it).
-    Without periodic axes the loop is branch-free and vectorises (same bits either way)."""
-    if periodic[0] or periodic[1] or periodic[2]:
-        for i in prange(nq):
-            s = start[i]
-            h0 = hit_start[i]
-            for k in range(s, start[i + 1]):
-                j = hits[h0 + (k - s)]
-                dx, dy, dz = pair_offset(xq, i, xs, j, True, periodic, period)
-                wk, fk = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
-                index[k] = j
-                w[k] = wk
-                f[k] = fk
-    else:
-        for i in prange(nq):
-            x0 = xq[i, 0]
-            x1 = xq[i, 1]
-            x2 = xq[i, 2]
-            s = start[i]
-            h0 = hit_start[i]
-            for k in range(s, start[i + 1]):
-                j = hits[h0 + (k - s)]
-                dx = x0 - xs[j, 0]
-                dy = x1 - xs[j, 1]
-                dz = x2 - xs[j, 2]
-                wk, fk = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
-                index[k] = j
-                w[k] = wk
-                f[k] = fk
+def write_pairs(xq, nq, xs, periodic, period, support, hits, hit_start, start, index, f,
+                weighted, source_weight, pair_weight, w_base, w_sum):
+    """CSR entries of each query from its run of hits: the source index and the factor f of
+    ∇W_ij = f·(x_i − x_j), the gradient w.r.t. x_i (pair_gradient rebuilds it); and
+    w_sum_i = w_base + Σ_j c_j W_ij in list order, c_j = source_weight[j] where weighted
+    (also kept per pair in pair_weight) and 1 otherwise (the density's sums, without
+    storing W per pair)."""
+    wrap = periodic[0] or periodic[1] or periodic[2]
+    for i in prange(nq):
+        s = start[i]
+        h0 = hit_start[i]
+        acc = w_base
+        for k in range(s, start[i + 1]):
+            j = hits[h0 + (k - s)]
+            dx, dy, dz = pair_offset(xq, i, xs, j, wrap, periodic, period)
+            wk, fk = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
+            index[k] = j
+            f[k] = fk
+            if weighted:
+                c = source_weight[j]
+                pair_weight[k] = c
+                acc += c * wk
+            else:
+                acc += wk
+        w_sum[i] = acc
+
+
+@inline_njit
+def pair_w(xq, xs, i, j, support, wrap, periodic, period):
+    """W_ij with the bits write_pairs summed (for the few kernels that need it per pair)."""
+    dx, dy, dz = pair_offset(xq, i, xs, j, wrap, periodic, period)
+    return cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)[0]
 
 
 @pnjit
@@ -273,13 +274,6 @@ def pair_gradients(nq, start, index, grad, out):
             out[0, k] = gx
             out[1, k] = gy
             out[2, k] = gz
-
-
-@pnjit
-def gather_into(m, index, values, out):
-    """out[k] = values[index[k]] for k < m."""
-    for k in prange(m):
-        out[k] = values[index[k]]
 
 
 @njit
@@ -371,8 +365,8 @@ class CellList:
     """Points sorted into a Grid's cells (cell_particles: indices in cell order)."""
 
     def __init__(self, capacity):
-        self.cell_particles = np.zeros(max(capacity, 1), dtype=np.int64)
-        self.cell_id = np.zeros(max(capacity, 1), dtype=np.int64)
+        self.cell_particles = np.zeros(max(capacity, 1), dtype=np.int32)   # < 2³¹ points
+        self.cell_id = np.zeros(max(capacity, 1), dtype=np.int32)          # < 64 M cells
         self.grid = None
         self.cell_start = np.zeros(1, dtype=np.int64)
         self.fill = np.zeros(1, dtype=np.int64)
@@ -410,6 +404,7 @@ class NeighborList:
     def __init__(self, capacity, support, pairs_per_point=40, with_weight=False):
         self.support = support
         self.with_weight = with_weight      # keep source_weight[k] = weight[index[k]] per pair
+        self.w_sum = np.zeros(capacity)     # per query: W(0)·[self excluded] + Σ_j c_j W_ij
         self.start = np.zeros(capacity + 1, dtype=np.uint64)
         self.counts = np.zeros(capacity, dtype=np.int64)
         self.hit_start = np.zeros(capacity, dtype=np.uint64)      # scan output, per query ...
@@ -433,7 +428,6 @@ class NeighborList:
 
     def _alloc(self, nnz_cap):
         self.index = np.zeros(nnz_cap, dtype=np.uint32)
-        self.w = np.zeros(nnz_cap)
         self.f = np.zeros(nnz_cap)
         self.source_weight = np.zeros(nnz_cap if self.with_weight else 1)
 
@@ -441,17 +435,20 @@ class NeighborList:
               source_weight=None):
         """Neighbours in xs (sorted into cells) of xq[:nq]; qcells: xq sorted into the same
         grid (built here when not given); exclude_self: query i is source i + self_offset;
-        source_weight (lists made with_weight): a per-source value copied to every pair."""
+        source_weight (lists made with_weight): a per-source value c_j copied to every pair
+        and weighting w_sum; exclude_self also adds W(0) to w_sum (the particle itself)."""
         g = cells.grid
         if qcells is None:
             qcells = CellList(nq)
             qcells.build(g, xq, nq)
-        if self.blocks.shape[0] < g.ncells:
-            self.blocks = np.zeros((g.ncells, 2), dtype=np.int64)
+        most = nq // BLOCK_POINTS + 2        # every block but the last holds ≥ BLOCK_POINTS
+        if self.blocks.shape[0] < most:
+            self.blocks = np.zeros((most, 2), dtype=np.int64)
         nblocks = cell_blocks(qcells.cell_start, g.ncells, BLOCK_POINTS, self.blocks)
         if self.hit_start.shape[0] < nq:
             self.hit_start = np.zeros(nq, dtype=np.uint64)
             self.counts = np.zeros(nq, dtype=np.int64)
+            self.w_sum = np.zeros(nq)
         if self.cand_j.shape[0] < nblocks:
             self._alloc_candidates(nblocks, self.cand_j.shape[1])
         if self.block_pairs.shape[0] < nblocks:
@@ -485,11 +482,15 @@ class NeighborList:
         self.nnz = int(prefix_sum(self.counts, nq, self.start))
         if self.nnz > self.index.shape[0]:
             self._alloc(int(self.nnz * 1.25) + 1)
+        weighted = source_weight is not None
+        if weighted and not self.with_weight:
+            raise ValueError("source_weight needs a list made with_weight=True")
+        w_base = cubic_w(0.0, self.support) if exclude_self else 0.0
         write_pairs(xq, nq, xs, g.periodic, g.period, self.support, self.hits, self.hit_start,
-                    self.start, self.index, self.w, self.f)
+                    self.start, self.index, self.f, weighted,
+                    source_weight if weighted else self.f, self.source_weight, w_base,
+                    self.w_sum)
         self.grad = (self.f, xq, xs, g.periodic, g.period, bool(g.periodic.any()))
-        if source_weight is not None:
-            gather_into(self.nnz, self.index, source_weight, self.source_weight)
 
     def gradients(self):
         """∇W of every pair as a (3, nnz) array (for tests and inspection; kernels use grad)."""

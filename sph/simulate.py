@@ -8,7 +8,6 @@ import numpy as np
 from . import diagnostics, fields, guards, turbulence
 from .boundary.motion import FallingSolids
 from .boundary.openings import emit, remove_outflow
-from .kernels import cubic_w
 from .neighbors import CellList, Grid, NeighborList, bounding_box, permute_rows
 from .scenes import build_scene
 from .scenes.build import WALL_GAP
@@ -46,8 +45,11 @@ class State:
         self.v[:self.n] = built["v"]
         self.tmp = np.zeros((4, cap))       # scratch rows (sorting, outflow)
         self.xb = built["xb"]
-        self.x0_b = self.xb.copy()
-        self.v_b = np.zeros_like(self.xb)
+        moving = any(b.get("motion", "static") != "static" for b in scene["boundaries"])
+        # v_b: a real array only where solids move; static walls share one zero row (a
+        # read-only broadcast view: no 24 bytes per wall particle)
+        self.v_b = (np.zeros_like(self.xb) if moving
+                    else np.broadcast_to(np.zeros((1, 3)), self.xb.shape))
         self.vol_b = built["vol_b"]
         self.body = built["body"]
         self.ff = NeighborList(cap, self.support)
@@ -71,8 +73,8 @@ class Simulation:
         rb = scene["removal_box"]
         self.removal = (np.array(rb["min"]), np.array(rb["max"])) if rb["enabled"] else None
         self.model = turbulence.create(scene["turbulence"], self.st.capacity)
-        self.falling = FallingSolids(scene["boundaries"], self.st.body, self.st.spacing,
-                                     self.st.gravity, 2 * WALL_GAP)
+        self.falling = FallingSolids(scene["boundaries"], self.st.body, self.st.xb,
+                                     self.st.spacing, self.st.gravity, 2 * WALL_GAP)
         self.grid = None
         self.grid_bounds = None
         self.cells_f = CellList(self.st.capacity)
@@ -146,6 +148,7 @@ class Simulation:
                         source_weight=st.vol_b)     # V_b per pair: no gather in the solver
         else:
             st.fb.start[:st.n + 1] = 0
+            st.fb.w_sum[:st.n] = 0.0
             st.fb.nnz = 0
 
     def sort_by_cell(self):
@@ -177,9 +180,8 @@ class Simulation:
 
     def compute_density(self):
         st = self.st
-        dfsph.compute_density(st.n, st.mass, cubic_w(0.0, st.support), st.ff.start, st.ff.w,
-                              st.fb.start, st.fb.source_weight, st.fb.w, st.density0, st.rho,
-                              st.n_neighbors)
+        dfsph.compute_density(st.n, st.mass, st.ff.start, st.ff.w_sum, st.fb.start,
+                              st.fb.w_sum, st.density0, st.rho, st.n_neighbors)
 
     def compute_factors(self):
         st = self.st

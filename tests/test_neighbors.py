@@ -104,9 +104,10 @@ def test_short_periodic_axis_is_rejected():
 
 @pytest.mark.parametrize("periodic", [(False, False, False), (True, False, True)])
 def test_stored_w_and_grad_are_the_kernel_at_each_pair(periodic):
-    """Per pair, W and ∇W = f·x_ij equal cubic_w / cubic_grad_factor evaluated directly, bit
-    for bit, on the vectorised (no periodic axis) and on the periodic path; coincident points
-    (r = 0) get W(0) and ∇W = 0."""
+    """Per pair, ∇W = f·x_ij equals cubic_grad_factor evaluated directly, bit for bit, and
+    the kept sum w_sum_i = W(0) + Σ_j W_ij (list order) equals cubic_w summed the same way,
+    on the vectorised (no periodic axis) and on the periodic path; coincident points (r = 0)
+    get W(0) and ∇W = 0."""
     from sph.kernels import cubic_grad_factor, cubic_w
     rng = np.random.default_rng(11)
     lo, hi = np.zeros(3), np.array([1.0, 0.8, 0.6])
@@ -116,13 +117,15 @@ def test_stored_w_and_grad_are_the_kernel_at_each_pair(periodic):
     nl, period = search(x, x, h, periodic, lo, hi)
     grad = nl.gradients()              # f per pair, times x_ij rebuilt by pair_gradient
     for i in range(len(x)):
+        s = cubic_w(0.0, h)
         for k in range(nl.start[i], nl.start[i + 1]):
             d = x[i] - x[nl.index[k]]
             for a in range(3):
                 if periodic[a]:
                     d[a] -= period[a] * np.rint(d[a] / period[a])
             r = np.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-            assert nl.w[k] == cubic_w(r, h)
+            s += cubic_w(r, h)
             assert np.array_equal(grad[:, k], cubic_grad_factor(r, h) * d)
+        assert nl.w_sum[i] == s
     k0 = int(nl.start[0]) + nl.index[nl.start[0]:nl.start[1]].tolist().index(1)
-    assert nl.w[k0] == cubic_w(0.0, h) and not grad[:, k0].any()
+    assert not grad[:, k0].any()

@@ -467,7 +467,7 @@ def test_micropolar_step_limit_is_the_engine_update_on_the_damped_mode():
                         st.vol_b, st.v_b, fb.start, fb.index, fb.grad, curl)
         particle_volumes(n, st.mass, st.rho, vol)
         micropolar_rates(n, st.mass, st.rho, vol, omega, curl, nu_t, 0.0, inv, dt, ff.start,
-                         ff.index, ff.w, ff.grad, False, st.density0, st.vol_b, fb.start,
+                         ff.index, st.support, ff.grad, False, st.density0, st.vol_b, fb.start,
                          fb.index, fb.grad, a, omega_dot)
         euler_angular_velocity(n, dt, omega_dot, omega)
         v[:n] += dt * a[:n]

@@ -10,9 +10,10 @@ class FallingSolids:
     `gap`·d above the floor (room for one layer of water at rest density, which a sampled
     solid cannot expel), then at rest. Empty (false) when the scene has none."""
 
-    def __init__(self, boundaries, body, spacing, gravity, gap):
+    def __init__(self, boundaries, body, xb, spacing, gravity, gap):
         self.bodies = [(n, b) for n, b in enumerate(boundaries) if b.get("motion") == "fall"]
         self.selections = [np.flatnonzero(body == n) for n, _ in self.bodies]
+        self.y0 = [xb[sel, 1].copy() for sel in self.selections]   # heights at t = 0 (m)
         self.spacing, self.gap = spacing, gap
         self.g = -float(gravity[1])
 
@@ -22,11 +23,11 @@ class FallingSolids:
     def update(self, st, t):
         """Positions and velocities of the falling solids' particles at time t."""
         g = self.g
-        for (_, b), sel in zip(self.bodies, self.selections):
+        for (_, b), sel, y0 in zip(self.bodies, self.selections, self.y0):
             drop = max(b["min"][1] - (b["floor"] + self.gap * self.spacing), 0.0)
             t_stop = math.sqrt(2 * drop / g) if g > 0 else math.inf
             tt = min(t, t_stop)
-            st.xb[sel, 1] = st.x0_b[sel, 1] - 0.5 * g * tt * tt
+            st.xb[sel, 1] = y0 - 0.5 * g * tt * tt
             st.v_b[sel, 1] = -g * t if t < t_stop else 0.0
 
     def max_speed(self, st):

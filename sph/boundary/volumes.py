@@ -11,12 +11,10 @@ from ..jit import pnjit, prange
 
 
 @pnjit
-def _volumes(n, w0, start, w, out):
+def _volumes(n, w_sum, out):
+    """1 / (W(0) + Σ_k W_bk): w_sum of a self-excluding list."""
     for i in prange(n):
-        s = w0
-        for k in range(start[i], start[i + 1]):
-            s += w[k]
-        out[i] = 1.0 / s
+        out[i] = 1.0 / w_sum[i]
 
 
 CHUNK = 32768   # query points per neighbour list: bounds the set-up's memory
@@ -49,7 +47,6 @@ def boundary_volumes(xb, group, gamma, support):
     """Per-particle V_b = γ_b / (W(0) + Σ_k W_bk), the sum over each volume group on its own
     (queries in chunks, so memory stays small); gamma: γ per particle (its body's sheets)."""
     vol = np.zeros(len(xb))
-    w0 = cubic_w(0.0, support)
     for b in np.unique(group):
         sel = np.flatnonzero(group == b)
         pts = np.ascontiguousarray(xb[sel])
@@ -61,6 +58,6 @@ def boundary_volumes(xb, group, gamma, support):
         for lo in range(0, len(pts), CHUNK):
             q = pts[lo:lo + CHUNK]
             nl.build(q, len(q), pts, cells, True, self_offset=lo)
-            _volumes(len(q), w0, nl.start, nl.w, out[lo:lo + CHUNK])
+            _volumes(len(q), nl.w_sum, out[lo:lo + CHUNK])
         vol[sel] = gamma[sel] * out
     return vol

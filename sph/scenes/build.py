@@ -82,10 +82,10 @@ def build_scene(scene):
     for n, shape in enumerate(scene["boundaries"]):
         p, sheets = sample_shape(shape, r)
         pts.append(p)
-        body.append(np.full(len(p), n, dtype=np.int64))
+        body.append(np.full(len(p), n, dtype=np.int32))
         gamma.append(np.full(len(p), wall_density_factor(sheets)))
     xb = np.concatenate(pts) if pts else np.zeros((0, 3))
-    body = np.concatenate(body) if body else np.zeros(0, dtype=np.int64)
+    body = np.concatenate(body) if body else np.zeros(0, dtype=np.int32)
     gamma = np.concatenate(gamma) if gamma else np.zeros(0)
     # volume groups: the static solids together (where two touch, each sees the other's
     # particles), every moving solid on its own (its neighbours change as it moves)

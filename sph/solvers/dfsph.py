@@ -9,17 +9,12 @@ from ..neighbors import pair_gradient
 
 
 @pnjit
-def compute_density(n, mass, w0, ff_start, ff_w, fb_start, fb_vol, fb_w, density0, rho,
+def compute_density(n, mass, ff_start, ff_w_sum, fb_start, fb_w_sum, density0, rho,
                     n_neighbors):
-    """ρ_i = m W(0) + Σ_j m W_ij + Σ_b ρ0 V_b W_ib; also the neighbour count."""
+    """ρ_i = m [W(0) + Σ_j W_ij] + ρ0 Σ_b V_b W_ib, from the sums the lists' builds kept
+    (NeighborList.w_sum, each in list order); also the neighbour count."""
     for i in prange(n):
-        s = w0
-        for k in range(ff_start[i], ff_start[i + 1]):
-            s += ff_w[k]
-        sb = 0.0
-        for k in range(fb_start[i], fb_start[i + 1]):
-            sb += fb_vol[k] * fb_w[k]
-        rho[i] = mass * s + density0 * sb
+        rho[i] = mass * ff_w_sum[i] + density0 * fb_w_sum[i]
         n_neighbors[i] = (ff_start[i + 1] - ff_start[i]) + (fb_start[i + 1] - fb_start[i])
 
 

@@ -11,7 +11,7 @@ in the reference library, which reads its time-step size before updating it.
 """
 from ..fields import Field
 from ..jit import pnjit, prange
-from ..neighbors import pair_gradient
+from ..neighbors import pair_gradient, pair_w
 from ..operators import difference_curl
 from ..solvers.forces import particle_volumes
 from ..schema import Key
@@ -20,7 +20,7 @@ from .base import TurbulenceModel
 
 @pnjit
 def micropolar_rates(n, mass, rho, vol, omega, curl_v, transfer_coefficient, angular_viscosity,
-                     inverse_inertia, dt, ff_start, ff_index, ff_w, ff_grad, with_boundary,
+                     inverse_inertia, dt, ff_start, ff_index, support, ff_grad, with_boundary,
                      density0, vol_b, fb_start, fb_index, fb_grad, a, omega_dot):
     """a_i += ν_t ∇×ω (back-coupling, ω_b = 0); omega_dot_i = ω̇_i (angular acceleration);
     vol_i = m/ρ_i."""
@@ -47,7 +47,8 @@ def micropolar_rates(n, mass, rho, vol, omega, curl_v, transfer_coefficient, ang
             cx += mass * (dy * gz - dz * gy)         # Σ_F m_j (ω_i − ω_j) × ∇W_ij
             cy += mass * (dz * gx - dx * gz)
             cz += mass * (dx * gy - dy * gx)
-            s = vol[j] * ff_w[k]                     # V_j W_ij
+            s = vol[j] * pair_w(ff_xq, ff_xs, i, j, support, ff_wrap, ff_periodic,
+                                ff_period)           # V_j W_ij
             lx += s * dx                             # Σ_F V_j (ω_i − ω_j) W_ij
             ly += s * dy
             lz += s * dz
@@ -128,8 +129,8 @@ class Micropolar(TurbulenceModel):
         particle_volumes(n, st.mass, st.rho, self.volume)
         micropolar_rates(n, st.mass, st.rho, self.volume, self.omega, self.curl,
                          self.transfer_coefficient, self.angular_viscosity, self.inverse_inertia,
-                         st.dt, ff.start, ff.index, ff.w, ff.grad, wb, st.density0, st.vol_b,
-                         fb.start, fb.index, fb.grad, st.a, self.omega_dot)
+                         st.dt, ff.start, ff.index, st.support, ff.grad, wb, st.density0,
+                         st.vol_b, fb.start, fb.index, fb.grad, st.a, self.omega_dot)
         euler_angular_velocity(n, st.dt, self.omega_dot, self.omega)
 
 
