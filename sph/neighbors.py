@@ -124,7 +124,8 @@ def regrow_regions(region, block_pairs, nblocks, top, slack, redo):
 
 @pnjit
 def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, periodic, period,
-                   support, exclude_self, self_offset, blocks, nblocks, nt, cand, cand_j, need,
+                   support, exclude_self, self_offset, self_in_cells, blocks, nblocks, nt, cand,
+                   cand_j, need,
                    redo, region, block_pairs, hits, hit_start, counts):
     """Neighbours of every query point, cell by cell: the sources of a cell's 27-cell
     neighbourhood are copied once into a contiguous buffer and tested against each query of
@@ -132,7 +133,9 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
     another into its own region hits[region[b, 0]:region[b, 1]]: query i's run starts at
     hit_start[i], its true length is counts[i], and block_pairs[b] is the block's total (a
     total over its region means: rescan it with a larger one); exclude_self skips source
-    i + self_offset.
+    i + self_offset. self_in_cells (queries and sources are one cell list, offset 0): the
+    query's own candidate is known by position, so it is dropped by its r² instead of an
+    index test on every candidate.
     Block b's candidates go to its rows cand[b] (x, y, z, r²) and cand_j[b]; a cell with
     more candidates than a row holds is skipped and need[b] says how many it has (rescan
     with longer rows). Sources are visited in cell order, then index order, whatever the
@@ -159,6 +162,7 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
             cy = (c // dims[2]) % dims[1]
             cx = c // (dims[2] * dims[1])
             m = 0
+            self_base = 0                  # candidate of the cell's first point (self_in_cells)
             for ox in range(-1, 2):
                 gx = cx + ox
                 if periodic[0]:
@@ -179,6 +183,8 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                         else:              # cells cz-1..cz+1 are contiguous in the sort
                             c0 = base + max(cz - 1, 0)
                             c1 = base + min(cz + 1, dims[2] - 1)
+                        if self_in_cells and ox == 0 and oy == 0 and c0 <= c <= c1:
+                            self_base = m + (s_start[c] - s_start[c0])
                         for s in range(s_start[c0], s_start[c1 + 1]):
                             if m < size:
                                 j = s_particles[s]
@@ -205,14 +211,23 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                         dy = qy - by[t]
                         dz = qz - bz[t]
                         r2[t] = dx * dx + dy * dy + dz * dz
-                me = i + self_offset if exclude_self else -1
                 room = end - pos if end > pos else np.uint64(0)
                 cnt = np.uint64(0)
-                for t in range(np.uint64(m)):      # branch-free: a hit is unpredictable
-                    hit = (r2[t] < h2) & (bj[t] != me)
-                    if cnt < room:
-                        hits[pos + cnt] = bj[t]
-                    cnt += np.uint64(hit)
+                if exclude_self and not self_in_cells:
+                    me = i + self_offset
+                    for t in range(np.uint64(m)):      # branch-free: a hit is unpredictable
+                        hit = (r2[t] < h2) & (bj[t] != me)
+                        if cnt < room:
+                            hits[pos + cnt] = bj[t]
+                        cnt += np.uint64(hit)
+                else:
+                    if self_in_cells:
+                        r2[self_base + (s - q_start[c])] = np.inf     # the query itself
+                    for t in range(np.uint64(m)):
+                        hit = r2[t] < h2
+                        if cnt < room:
+                            hits[pos + cnt] = bj[t]
+                        cnt += np.uint64(hit)
                 hit_start[i] = pos
                 counts[i] = cnt
                 pos += cnt
@@ -392,14 +407,15 @@ REGION_PER_QUERY = 4   # ... + 4 per query (a rescan when a block still overflow
 
 
 class NeighborList:
-    """CSR neighbour list with per-pair W and ∇W; buffers grow, never shrink.
+    """CSR neighbour list: per pair the source index and the factor f of ∇W, per query the
+    sum w_sum of W; buffers grow, never shrink.
 
     start (uint64) and index (uint32) are unsigned so that Numba emits no negative-index
     wraparound in the pair loops. ∇W_ij = f_k·(x_i − x_j) keeps only the scalar f_k per pair:
-    grad = (f, x_query, x_source, periodic, period, wrap) is what kernels take, and
-    pair_gradient(grad, i, j, k) rebuilds the vector with the bits a stored one would have
-    (the positions do not move between a build and the step's last use; 8 bytes a pair
-    instead of 24, at the same speed on the solver loops)."""
+    kernels take grad = (f, x_query, x_source, periodic, period, wrap) and pair_gradient
+    rebuilds the vector with the bits a stored one had (positions do not move between a
+    build and the step's last use). 8 bytes a pair instead of 24 for ∇W and none for W: at
+    97k particles 360 MB peak instead of 600, for ~10 % more time in the solver loops."""
 
     def __init__(self, capacity, support, pairs_per_point=40, with_weight=False):
         self.support = support
@@ -438,6 +454,7 @@ class NeighborList:
         source_weight (lists made with_weight): a per-source value c_j copied to every pair
         and weighting w_sum; exclude_self also adds W(0) to w_sum (the particle itself)."""
         g = cells.grid
+        self_in_cells = exclude_self and qcells is cells and self_offset == 0
         if qcells is None:
             qcells = CellList(nq)
             qcells.build(g, xq, nq)
@@ -465,7 +482,7 @@ class NeighborList:
                 self.hits = hits
             scan_neighbors(xq, qcells.cell_start, qcells.cell_particles, xs, cells.cell_start,
                            cells.cell_particles, g.dims, g.periodic, g.period, self.support,
-                           exclude_self, self_offset, self.blocks, nblocks,
+                           exclude_self, self_offset, self_in_cells, self.blocks, nblocks,
                            numba.get_num_threads(), self.cand, self.cand_j, self.need,
                            self.redo, self.region, self.block_pairs, self.hits,
                            self.hit_start, self.counts)

@@ -97,6 +97,33 @@ def test_dense_cluster_grows_buffers_and_keeps_order():
     assert [raw(chunked, i) for i in range(1000)] == [raw(nl, 1000 + i) for i in range(1000)]
 
 
+@pytest.mark.parametrize("periodic", [(False, False, False), (True, False, True),
+                                      (False, False, True)])
+def test_one_cell_list_for_queries_and_sources_gives_the_same_lists(periodic):
+    """Queries that are the sources' own cell list (the fluid list: each query's own
+    candidate is dropped by position) get the lists, in the same order, of queries sorted
+    into a separate cell list (dropped by index), and both equal brute force; coincident
+    points stay neighbours."""
+    rng = np.random.default_rng(3)
+    lo, hi = np.zeros(3), np.array([0.9, 0.7, 0.5])
+    x = rng.uniform(lo, hi, (1500, 3))
+    x[7] = x[3]
+    h = 0.11
+    period = np.where(periodic, hi - lo, 0.0)
+    grid = Grid(lo, hi, h, periodic, period)
+    cells = CellList(len(x))
+    cells.build(grid, x, len(x))
+    own = NeighborList(len(x), h)
+    own.build(x, len(x), x, cells, True, cells)
+    other, _ = search(x, x, h, periodic, lo, hi)
+    def raw(nl, i):
+        return nl.index[nl.start[i]:nl.start[i + 1]].tolist()
+    assert [raw(own, i) for i in range(len(x))] == [raw(other, i) for i in range(len(x))]
+    assert csr_sets(own, len(x)) == naive_neighbors(x, x, h, periodic, period, True)
+    assert 7 in raw(own, 3) and 3 not in raw(own, 3)
+    assert np.array_equal(own.w_sum[:len(x)], other.w_sum[:len(x)])
+
+
 def test_short_periodic_axis_is_rejected():
     with pytest.raises(ValueError, match="periodic axis"):
         Grid([0, 0, 0], [1, 1, 0.2], 0.1, (False, False, True), [0, 0, 0.2])
