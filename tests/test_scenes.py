@@ -89,7 +89,7 @@ def test_block_positions_follow_free_fall_to_1e_9():
     sim = Simulation(scene)
     st = sim.st
     sel = st.body == 1
-    y0 = st.x0_b[sel, 1].copy()
+    y0 = st.xb[sel, 1].copy()                 # at t = 0 (the set-up placed them there)
     b = scene["boundaries"][1]
     t_stop = math.sqrt(2 * (b["min"][1] - b["floor"] - 2 * WALL_GAP * st.spacing) / 9.81)
     checked = 0

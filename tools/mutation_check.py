@@ -66,7 +66,7 @@ MUTATIONS = [
      'return [part("loss vs radius", HOLDS, ev)]', 1, "claim 7 forced to holds",
      "tests/test_study_claims.py"),
     ("density_without_boundary", "sph/solvers/dfsph.py",
-     "rho[i] = mass * s + density0 * sb", "rho[i] = mass * s", 1,
+     "rho[i] = mass * ff_w_sum[i] + density0 * fb_w_sum[i]", "rho[i] = mass * ff_w_sum[i]", 1,
      "density sum without its boundary term",
      "tests/test_solvers.py::test_density_and_factor_are_the_pairwise_sums"),
     ("factor_fluid_only", "sph/solvers/dfsph.py",
