@@ -45,10 +45,9 @@ class State:
         self.v[:self.n] = built["v"]
         self.tmp = np.zeros((4, cap))       # scratch rows (sorting, outflow)
         self.xb = built["xb"]
-        moving = any(b.get("motion", "static") != "static" for b in scene["boundaries"])
         # v_b: a real array only where solids move; static walls share one zero row (a
         # read-only broadcast view: no 24 bytes per wall particle)
-        self.v_b = (np.zeros_like(self.xb) if moving
+        self.v_b = (np.zeros_like(self.xb) if built["moving"]
                     else np.broadcast_to(np.zeros((1, 3)), self.xb.shape))
         self.vol_b = built["vol_b"]
         self.body = built["body"]

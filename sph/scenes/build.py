@@ -94,4 +94,5 @@ def build_scene(scene):
     group = np.where(moving[body], body, -1) if len(body) else body
     vol_b = boundary_volumes(xb, group, gamma, 4 * r) if len(xb) else np.zeros(0)
     return {"x": np.ascontiguousarray(x), "v": np.ascontiguousarray(v),
-            "xb": np.ascontiguousarray(xb), "body": body, "vol_b": vol_b}
+            "xb": np.ascontiguousarray(xb), "body": body, "vol_b": vol_b,
+            "moving": bool(moving.any())}
