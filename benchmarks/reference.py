@@ -49,12 +49,27 @@ import dam_break as ours  # noqa: E402  (the same child runner and our own measu
 from sph.outputs import atomic_write_text, git_commit  # noqa: E402
 from sph.scenes.loader import load_scene  # noqa: E402
 
+REFERENCE_TIMERS = ("neighborhood_search", "precomputeValues", "pressureSolve", "divergenceSolve",
+                    "computeNonPressureForces", "computeDFSPHFactor")
+# The step's parts, matched: (name, column, our phases (run.json), the reference's timers). The
+# reference computes its per-pair kernel values after the search (precomputeValues); ours are
+# written with the lists, so both go in the first part. The rest: the loop less the parts.
+PARTS = [
+    ("neighbour lists and pair values", "neighbours", ("neighbors",),
+     ("neighborhood_search", "precomputeValues")),
+    ("density solve", "density_solve", ("density_solve",), ("pressureSolve",)),
+    ("divergence solve", "divergence_solve", ("divergence_solve",), ("divergenceSolve",)),
+    ("densities and DFSPH factors", "factors", ("density", "factors"), ("computeDFSPHFactor",)),
+    ("non-pressure forces", "forces", ("gravity", "turbulence", "viscosity"),
+     ("computeNonPressureForces",)),
+]
+
 COLUMNS = ["code", "scale", "threads", "repeat", "status", "n_fluid", "n_boundary", "end_time",
            "steps", "mean_density_iterations", "mean_divergence_iterations", "loop_seconds",
            "fluid_particle_steps_per_second", "peak_memory_mb", "child_wall_seconds",
            "load_before", "load_after"] + \
-          [f"reference_ms_{n}" for n in ("neighborhood_search", "pressureSolve", "divergenceSolve",
-                                         "computeNonPressureForces", "computeDFSPHFactor")]
+          [f"part_seconds_{c}" for _, c, _, _ in PARTS] + ["part_seconds_rest"] + \
+          [f"reference_ms_{n}" for n in REFERENCE_TIMERS]
 
 # the unit cube [-0.5, 0.5]³, outward-facing triangles; scaled and moved onto the tank
 UNIT_BOX_OBJ = """# unit cube, written by benchmarks/reference.py
@@ -145,8 +160,7 @@ def parse_reference_log(text):
         "n_fluid": last(r"Number of fluid particles: " + _NUM),
         "n_boundary": last(r"Number of boundary particles: " + _NUM),
         "phase_ms": {name: last(r"Time sum: " + re.escape(name) + ": " + _NUM + " ms")
-                     for name in ("neighborhood_search", "pressureSolve", "divergenceSolve",
-                                  "computeNonPressureForces", "computeDFSPHFactor")},
+                     for name in REFERENCE_TIMERS},
     }
     for key in ("n_fluid", "n_boundary"):
         if out[key] is not None:
@@ -180,15 +194,29 @@ def run_reference(binary, scene_json, threads, out, end_time):
         return row
     row.update(status="finished", **{k: v for k, v in figures.items() if k != "phase_ms"})
     row.update({f"reference_ms_{k}": v for k, v in figures["phase_ms"].items()})
+    add_parts(row, lambda name: (figures["phase_ms"].get(name) or 0.0) / 1000.0, 3)
     if figures["n_fluid"] and figures["steps"]:
         row["fluid_particle_steps_per_second"] = figures["n_fluid"] * figures["steps"] / row["loop_seconds"]
     return row
+
+
+def add_parts(row, seconds, which):
+    """row[part_seconds_*]: each part of the step, summed over its timers (seconds(name));
+    which: 2 (our phases) or 3 (the reference's timers) in PARTS."""
+    total = 0.0
+    for part in PARTS:
+        v = sum(seconds(name) for name in part[which])
+        row[f"part_seconds_{part[1]}"] = v
+        total += v
+    row["part_seconds_rest"] = row["loop_seconds"] - total
 
 
 def run_ours(scale, threads, end_time, runs_dir):
     row = ours.measure(scale, "none", threads, end_time, runs_dir)
     row["code"] = "this project"
     row["end_time"] = end_time
+    if row.get("loop_seconds"):
+        add_parts(row, lambda name: row[f"seconds_{name}"], 2)
     return row
 
 
@@ -232,6 +260,27 @@ def report(rows, scales, threads, started, argv):
                          f"{statistics.median(b[k]['loop_seconds'] for k in pairs):.1f} | "
                          f"{', '.join(f'{x:.2f}' for x in ratios)} | {statistics.median(ratios):.2f} | "
                          f"{mem:.2f} |")
+    lines += ["", "## Where the time goes", "",
+              "Seconds per part of the step, the median over the pairs, ours / the reference's "
+              "(ratio: reference / ours). Ours from run.json's phases, the reference's from its "
+              "exit timers: " + "; ".join(f"{name}: {' + '.join(ph)} / {' + '.join(tm)}"
+                                         for name, _, ph, tm in PARTS) +
+              "; the rest: the loop less these.", "",
+              "| scale | threads | part | ours s | reference s | ratio |", "|---|---|---|---|---|---|"]
+    for s in scales:
+        for t in threads:
+            sel = [r for r in rows if r["scale"] == s and r["threads"] == t
+                   and r.get("part_seconds_rest") is not None]
+            a = {r["repeat"]: r for r in sel if r["code"] == "this project"}
+            b = {r["repeat"]: r for r in sel if r["code"] == "SPlisHSPlasH"}
+            pairs = sorted(set(a) & set(b))
+            if not pairs:
+                continue
+            for name, col in [(p[0], p[1]) for p in PARTS] + [("rest of the step", "rest")]:
+                x = statistics.median(a[k][f"part_seconds_{col}"] for k in pairs)
+                y = statistics.median(b[k][f"part_seconds_{col}"] for k in pairs)
+                lines.append(f"| {s} | {t} | {name} | {x:.2f} | {y:.2f} | "
+                             f"{fmt(y / x if x > 0 else None, '.2f')} |")
     return "\n".join(lines) + "\n"
 
 
