@@ -7,6 +7,7 @@ import math
 
 import numba
 import numpy as np
+from numba.cpython.unsafe.numbers import trailing_zeros   # LLVM cttz (numba is pinned)
 
 from .jit import inline_njit, njit, pnjit, prange
 from .kernels import cubic_w, cubic_w_and_grad_factor
@@ -134,13 +135,17 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
     hit_start[i], its true length is counts[i], and block_pairs[b] is the block's total (a
     total over its region means: rescan it with a larger one); exclude_self skips source
     i + self_offset. self_in_cells (queries and sources are one cell list, offset 0): the
-    query's own candidate is known by position, so it is dropped by its r² instead of an
-    index test on every candidate.
-    Block b's candidates go to its rows cand[b] (x, y, z, r²) and cand_j[b]; a cell with
-    more candidates than a row holds is skipped and need[b] says how many it has (rescan
-    with longer rows). Sources are visited in cell order, then index order, whatever the
-    thread count; nt (the thread count) only interleaves the blocks."""
+    query's own candidate is known by position, so its bit is cleared instead of an index
+    test on every candidate. A query's candidates are tested 64 at a time into a bit mask (a
+    compare that vectorises), whose set bits are then written in order: the same hits in the
+    same order as a test-and-append per candidate, without a store for every miss.
+    Block b's candidates go to its rows cand[b] (x, y, z; r² with periodic axes) and
+    cand_j[b]; a cell with more candidates than a row holds is skipped and need[b] says how
+    many it has (rescan with longer rows). Sources are visited in cell order, then index
+    order, whatever the thread count; nt (the thread count) only interleaves the blocks."""
     h2 = support * support
+    wrap = periodic[0] or periodic[1] or periodic[2]
+    one = np.uint64(1)
     size = cand_j.shape[1]
     per = (nblocks + nt - 1) // nt
     for p in prange(per * nt):     # thread t gets blocks t, t + nt, ...: dense and sparse
@@ -199,35 +204,38 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
             for s in range(q_start[c], q_start[c + 1]):
                 i = q_particles[s]
                 qx, qy, qz = xq[i, 0], xq[i, 1], xq[i, 2]
-                if periodic[0] or periodic[1] or periodic[2]:
-                    for t in range(np.uint64(m)):
+                mu = np.uint64(m)
+                if wrap:                   # minimum image: r² first
+                    for t in range(mu):
                         dx = min_image(qx - bx[t], period[0], periodic[0])
                         dy = min_image(qy - by[t], period[1], periodic[1])
                         dz = min_image(qz - bz[t], period[2], periodic[2])
                         r2[t] = dx * dx + dy * dy + dz * dz
-                else:                      # branch-free, so the compiler vectorises it
-                    for t in range(np.uint64(m)):
-                        dx = qx - bx[t]
-                        dy = qy - by[t]
-                        dz = qz - bz[t]
-                        r2[t] = dx * dx + dy * dy + dz * dz
                 room = end - pos if end > pos else np.uint64(0)
                 cnt = np.uint64(0)
-                if exclude_self and not self_in_cells:
-                    me = i + self_offset
-                    for t in range(np.uint64(m)):      # branch-free: a hit is unpredictable
-                        hit = (r2[t] < h2) & (bj[t] != me)
+                me = i + self_offset if exclude_self and not self_in_cells else -1
+                me_at = np.uint64(self_base + (s - q_start[c])) if self_in_cells else mu
+                for lo in range(np.uint64(0), mu, np.uint64(64)):
+                    hi = min(lo + np.uint64(64), mu)
+                    mask = np.uint64(0)    # bit t - lo: candidate t is a neighbour
+                    if wrap:
+                        for t in range(lo, hi):
+                            hit = (r2[t] < h2) & (bj[t] != me)
+                            mask |= np.uint64(hit) << (t - lo)
+                    else:                  # branch-free, so the compiler vectorises it
+                        for t in range(lo, hi):
+                            dx = qx - bx[t]
+                            dy = qy - by[t]
+                            dz = qz - bz[t]
+                            hit = (dx * dx + dy * dy + dz * dz < h2) & (bj[t] != me)
+                            mask |= np.uint64(hit) << (t - lo)
+                    if lo <= me_at < hi:   # the query itself (self_in_cells)
+                        mask &= ~(one << (me_at - lo))
+                    while mask != np.uint64(0):
                         if cnt < room:
-                            hits[pos + cnt] = bj[t]
-                        cnt += np.uint64(hit)
-                else:
-                    if self_in_cells:
-                        r2[self_base + (s - q_start[c])] = np.inf     # the query itself
-                    for t in range(np.uint64(m)):
-                        hit = r2[t] < h2
-                        if cnt < room:
-                            hits[pos + cnt] = bj[t]
-                        cnt += np.uint64(hit)
+                            hits[pos + cnt] = bj[lo + np.uint64(trailing_zeros(mask))]
+                        cnt += one
+                        mask &= mask - one
                 hit_start[i] = pos
                 counts[i] = cnt
                 pos += cnt
