@@ -306,7 +306,7 @@ def main(argv=None):
         ap.error("--repeats must be ≥ 1")
     scales = ours.parse_list(a.scales)
     threads = ours.parse_list(a.threads, int)
-    out = Path(a.out)
+    out = Path(a.out).resolve()           # the reference opens its scene by absolute path
     runs_dir = out / "reference_runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
     box_obj = runs_dir / "unit_box.obj"
