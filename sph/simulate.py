@@ -289,16 +289,22 @@ class Simulation:
 
     def refresh_lists(self):
         """Neighbour lists and densities of the current positions, for an output row: every
-        column then comes from one consistent state (the next step reuses the lists)."""
+        column then comes from one consistent state (the next step reuses the lists, so the
+        search is timed as the step's "neighbors" and "density" phases, not as diagnostics)."""
         if not self.lists_current:
+            timers, clock = self.timers, time.perf_counter
+            t0 = clock()
             self.neighbor_search(check=False)
+            t1 = clock()
             self.compute_density()
+            timers["neighbors"] += t1 - t0
+            timers["density"] += clock() - t1
 
     def row(self):
         """One row of energy.csv for the current state."""
         st = self.st
-        t0 = time.perf_counter()
         self.refresh_lists()
+        t0 = time.perf_counter()
         e = diagnostics.energies(st, self.model.omega, self.model.rotational_inertia(st))
         self.timers["diagnostics"] += time.perf_counter() - t0
         row = {"time": st.time, "n_fluid": st.n, "n_emitted": self.n_emitted,
