@@ -278,13 +278,16 @@ class Simulation:
                 ("predict_velocity", self.predict_velocity),
                 ("density_solve", self.density_solve), ("integration", self.integrate)]
 
+    def timed(self, name, phase):
+        """phase(), its wall time added to timers[name]."""
+        t0 = time.perf_counter()
+        phase()
+        self.timers[name] += time.perf_counter() - t0
+
     def step(self):
         """One time step: every phase in order, each timed under its own name."""
-        timers, clock = self.timers, time.perf_counter
         for name, phase in self.phase_list:
-            t0 = clock()
-            phase()
-            timers[name] += clock() - t0
+            self.timed(name, phase)
         self.step_count += 1
 
     def refresh_lists(self):
@@ -292,13 +295,8 @@ class Simulation:
         column then comes from one consistent state (the next step reuses the lists, so the
         search is timed as the step's "neighbors" and "density" phases, not as diagnostics)."""
         if not self.lists_current:
-            timers, clock = self.timers, time.perf_counter
-            t0 = clock()
-            self.neighbor_search(check=False)
-            t1 = clock()
-            self.compute_density()
-            timers["neighbors"] += t1 - t0
-            timers["density"] += clock() - t1
+            self.timed("neighbors", lambda: self.neighbor_search(check=False))
+            self.timed("density", self.compute_density)
 
     def row(self):
         """One row of energy.csv for the current state."""
