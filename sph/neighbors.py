@@ -254,29 +254,38 @@ def pair_gradient(f, xq, xs, i, j, k, wrap, periodic, period):
 
 @pnjit
 def write_pairs(xq, nq, xs, periodic, period, support, hits, hit_start, start, index, f,
-                weighted, source_weight, pair_weight, w_base, w_sum):
+                weighted, source_weight, pair_weight, w_base, w_sum, w_scratch):
     """CSR entries of each query from its run of hits: the source index and the factor f of
     ∇W_ij = f·(x_i − x_j), the gradient w.r.t. x_i (pair_gradient rebuilds it); and
     w_sum_i = w_base + Σ_j c_j W_ij in list order, c_j = source_weight[j] where weighted
     (also kept per pair in pair_weight) and 1 otherwise (the density's sums, without
-    storing W per pair)."""
+    storing W per pair). Three passes a query: gather r² into f, then W and f from r² (no
+    gather, no sum: the sqrt and divisions vectorise), W into the thread's w_scratch row,
+    then the sum in list order (the bits of one pass)."""
     wrap = periodic[0] or periodic[1] or periodic[2]
     for i in prange(nq):
+        w = w_scratch[numba.get_thread_id()]
         s = start[i]
+        e = start[i + 1]
         h0 = hit_start[i]
-        acc = w_base
-        for k in range(s, start[i + 1]):
+        for k in range(s, e):
             j = hits[h0 + (k - s)]
             dx, dy, dz = pair_offset(xq, i, xs, j, wrap, periodic, period)
-            wk, fk = cubic_w_and_grad_factor(math.sqrt(dx * dx + dy * dy + dz * dz), support)
             index[k] = j
+            f[k] = dx * dx + dy * dy + dz * dz
+        for k in range(s, e):
+            wk, fk = cubic_w_and_grad_factor(math.sqrt(f[k]), support)
             f[k] = fk
-            if weighted:
-                c = source_weight[j]
+            w[k - s] = wk
+        acc = w_base
+        if weighted:
+            for k in range(s, e):
+                c = source_weight[index[k]]
                 pair_weight[k] = c
-                acc += c * wk
-            else:
-                acc += wk
+                acc += c * w[k - s]
+        else:
+            for k in range(s, e):
+                acc += w[k - s]
         w_sum[i] = acc
 
 
@@ -439,6 +448,7 @@ class NeighborList:
         self.redo = np.zeros(1, dtype=np.bool_)
         self._alloc_candidates(max(capacity // BLOCK_POINTS + 1, 1), CANDIDATES)
         self._alloc(max(capacity * pairs_per_point, 1))
+        self.w_scratch = np.zeros((numba.config.NUMBA_NUM_THREADS, 0))   # W of a query's pairs
         self.nnz = 0
         self.nq = 0
         empty = np.zeros((0, 3))
@@ -511,10 +521,13 @@ class NeighborList:
         if weighted and not self.with_weight:
             raise ValueError("source_weight needs a list made with_weight=True")
         w_base = cubic_w(0.0, self.support) if exclude_self else 0.0
+        longest = serial_max_int(self.counts, nq)
+        if self.w_scratch.shape[1] < longest:
+            self.w_scratch = np.zeros((numba.config.NUMBA_NUM_THREADS, int(longest * 1.25) + 1))
         write_pairs(xq, nq, xs, g.periodic, g.period, self.support, self.hits, self.hit_start,
                     self.start, self.index, self.f, weighted,
                     source_weight if weighted else self.f, self.source_weight, w_base,
-                    self.w_sum)
+                    self.w_sum, self.w_scratch)
         self.grad = (self.f, xq, xs, g.periodic, g.period, bool(g.periodic.any()))
 
     def gradients(self):
