@@ -100,11 +100,13 @@ def run_child(args, log_path):
     return p.returncode, ru.ru_maxrss / 1024.0, wall, ru.ru_utime + ru.ru_stime
 
 
-def sph_argv(scale, method, threads, out, end_time):
+def sph_argv(scale, method, threads, out, end_time, overrides=()):
     a = [sys.executable, "-m", "sph", "run", "dam_break", "--method", method,
          "--set", f"scale={scale}", "--out", str(out), "--threads", str(threads), "--quiet"]
     if end_time is not None:
         a += ["--set", f"end_time={end_time}"]
+    for o in overrides:                        # KEY=VALUE scene overrides
+        a += ["--set", o]
     return a
 
 
@@ -115,14 +117,14 @@ def loadavg():
         return ""
 
 
-def measure(scale, method, threads, end_time, runs_dir):
+def measure(scale, method, threads, end_time, runs_dir, overrides=()):
     out = runs_dir / f"{scale}_{short(method)}_t{threads}"
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
     load_before = loadavg()
-    rc, mem, wall, cpu = run_child(sph_argv(scale, method, threads, out / "run", end_time),
-                                   out / "log.txt")
+    rc, mem, wall, cpu = run_child(sph_argv(scale, method, threads, out / "run", end_time,
+                                            overrides), out / "log.txt")
     load_after = loadavg()
     row = {"scale": scale, "method": short(method), "threads": threads, "peak_memory_mb": mem,
            "child_wall_seconds": wall, "child_cpu_seconds": cpu,

@@ -64,7 +64,8 @@ PARTS = [
      ("computeNonPressureForces",)),
 ]
 
-COLUMNS = ["code", "scale", "threads", "repeat", "status", "n_fluid", "n_boundary", "end_time",
+COLUMNS = ["code", "scale", "threads", "repeat", "status", "chebyshev_rho", "n_fluid",
+           "n_boundary", "end_time",
            "steps", "mean_density_iterations", "mean_divergence_iterations", "loop_seconds",
            "fluid_particle_steps_per_second", "peak_memory_mb", "child_wall_seconds",
            "load_before", "load_after"] + \
@@ -211,9 +212,11 @@ def add_parts(row, seconds, which):
     row["part_seconds_rest"] = row["loop_seconds"] - total
 
 
-def run_ours(scale, threads, end_time, runs_dir):
-    row = ours.measure(scale, "none", threads, end_time, runs_dir)
+def run_ours(scale, threads, end_time, runs_dir, chebyshev_rho=0.0):
+    extra = [f"solver.chebyshev_rho={chebyshev_rho}"] if chebyshev_rho else []
+    row = ours.measure(scale, "none", threads, end_time, runs_dir, extra)
     row["code"] = "this project"
+    row["chebyshev_rho"] = chebyshev_rho
     row["end_time"] = end_time
     if row.get("loop_seconds"):
         add_parts(row, lambda name: row[f"seconds_{name}"], 2)
@@ -224,10 +227,14 @@ def fmt(v, spec):
     return "–" if v is None or v == "" else format(v, spec)
 
 
-def report(rows, scales, threads, started, argv):
+def report(rows, scales, threads, started, argv, chebyshev_rho=0.0):
+    solver = (f"ours Chebyshev-accelerated (`solver.chebyshev_rho` = {chebyshev_rho}), the "
+              "reference plain relaxed Jacobi" if chebyshev_rho else
+              "both plain relaxed Jacobi (weight ½)")
     lines = [f"# Time-to-solution against SPlisHSPlasH ({started})", "",
              f"Command: `python benchmarks/reference.py {' '.join(argv)}`  ",
              f"Code: git {git_commit()}; host: {os.cpu_count()} cores.  ",
+             f"Pressure solves: {solver}.  ",
              "Loop s: the stepping loop only (ours: run.json; the reference: its SimStep time sum). "
              "Ratio: reference loop s / our loop s for the same simulated time (> 1: we are faster). "
              "Both solvers stop at the same mean density error, max(−residual, 0) averaged over "
@@ -295,6 +302,9 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3, help="pairs per scale and thread count")
     ap.add_argument("--end-time", type=float, default=None, help="simulated s (default: the preset's)")
     ap.add_argument("--out", default=str(HERE / "results"), help="output directory")
+    ap.add_argument("--chebyshev-rho", type=float, default=0.0,
+                    help="our solves' Chebyshev ρ (solver.chebyshev_rho; default 0: plain "
+                         "Jacobi like the reference)")
     a = ap.parse_args(argv)
     binary = Path(a.reference) if a.reference else None
     if binary is None or not binary.is_file() or not os.access(binary, os.X_OK):
@@ -304,6 +314,8 @@ def main(argv=None):
         return 0
     if a.repeats < 1:
         ap.error("--repeats must be ≥ 1")
+    if not 0.0 <= a.chebyshev_rho < 1.0:
+        ap.error("--chebyshev-rho must be in [0, 1)")
     scales = ours.parse_list(a.scales)
     threads = ours.parse_list(a.threads, int)
     out = Path(a.out).resolve()           # the reference opens its scene by absolute path
@@ -333,7 +345,8 @@ def main(argv=None):
                     if code == "ref":
                         row = run_reference(binary, path, t, runs_dir / f"ref_{s}_t{t}_r{k}", end_time)
                     else:
-                        row = run_ours(s, t, end_time, runs_dir / f"ours_r{k}")
+                        row = run_ours(s, t, end_time, runs_dir / f"ours_r{k}",
+                                       a.chebyshev_rho)
                     row.update(scale=s, threads=t, repeat=k)
                     pair.append(row)
                     print(f"  {row.get('status')}: loop {fmt(row.get('loop_seconds'), '.1f')} s, "
@@ -347,7 +360,7 @@ def main(argv=None):
     for r in rows:
         w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     atomic_write_text(out / "reference.csv", buf.getvalue())
-    md = report(rows, scales, threads, started, argv)
+    md = report(rows, scales, threads, started, argv, a.chebyshev_rho)
     atomic_write_text(out / "reference.md", md)
     print(md)
     print(f"wrote {out / 'reference.csv'} and {out / 'reference.md'}")

@@ -34,6 +34,7 @@ FLUID_FIELDS = [
     Field("curl", 3),                                        # ∇×v (diagnostics)
     Field("grad_sum", 3),                                    # G_i = Σ V_j ∇W_ij (+ walls)
     Field("rho"), Field("factor"), Field("div"), Field("source"), Field("error"), Field("k"),
+    Field("k_prev"),                                         # k one iteration back (Chebyshev)
     Field("speed2"),                                         # |v|² or |v + Δt a|²
     Field("volume"),                                         # V_i = m/ρ_i (viscosity)
     Field("n_neighbors", dtype=np.int64),

@@ -40,6 +40,8 @@ def test_random_overrides_validate_or_raise_config_error(overrides):
     ("turbulence.profile", "spiral", "free_vortex", "velocity_correction"),
     ("output_interval", 0, "output_interval", None),
     ("particle_radius", "big", "particle_radius", None),
+    ("solver.chebyshev_rho", 1.0, "solver.chebyshev_rho", None),
+    ("solver.chebyshev_rho", -0.1, "solver.chebyshev_rho", None),
 ])
 def test_message_names_key_value_and_range(key, value, needle, method):
     with pytest.raises(ConfigError) as e:

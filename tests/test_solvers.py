@@ -54,7 +54,7 @@ def test_jacobi_update_is_the_pairwise_residual(splashing):
     k0 = rng.uniform(0.0, 1e-3, n)
     k, err = k0.copy(), np.zeros(n)
     dfsph.jacobi_update(n, st.vol, dv, st.ff.start, st.ff.index, st.ff.grad, st.grad_sum, source,
-                        st.factor, k, err, 0.5, False)
+                        st.factor, k, err, 0.5, False, np.zeros(n), 1.0)
     i, j, g = _rows(st.ff, n)
     ak = np.zeros(n)
     np.add.at(ak, i, st.vol * ((dv[i] - dv[j]) * g).sum(axis=1))     # Σ_F V (dv_i − dv_j)·∇W_ij
@@ -65,6 +65,74 @@ def test_jacobi_update_is_the_pairwise_residual(splashing):
     assert np.abs(err - np.maximum(-r, 0.0)).max() <= 1e-12 * scale
     assert np.abs(k - np.maximum(k0 - 0.5 * st.factor[:n] * r, 0.0)).max() \
         <= 1e-12 * 0.5 * st.factor[:n].max() * scale
+
+
+def test_chebyshev_step_combines_the_relaxed_update_with_the_iterate_before(splashing):
+    """omega ≠ 1: k ← max(ω (k̂ − k_prev) + k_prev, 0) with k̂ the relaxed update of k, and
+    k_prev ← k (docs/methods.md, appendix)."""
+    st = splashing.st
+    n = st.n
+    rng = np.random.default_rng(6)
+    dv = rng.normal(0.0, 1e-2, (n, 3))
+    source = rng.normal(0.0, 1e-3, n)
+    k0 = rng.uniform(0.0, 1e-3, n)
+    before = rng.uniform(0.0, 1e-3, n)
+    args = (n, st.vol, dv, st.ff.start, st.ff.index, st.ff.grad, st.grad_sum, source, st.factor)
+    plain, err = k0.copy(), np.zeros(n)
+    dfsph.jacobi_update(*args, plain, err, 0.5, False, np.zeros(n), 1.0)
+    k, prev, err2 = k0.copy(), before.copy(), np.zeros(n)
+    omega = 1.6
+    dfsph.jacobi_update(*args, k, err2, 0.5, False, prev, omega)
+    assert np.array_equal(err, err2)                # the residual is of k0 either way
+    assert np.array_equal(prev, k0)
+    want = np.maximum(omega * (plain - before) + before, 0.0)
+    assert np.abs(k - want).max() <= 1e-15 * np.abs(want).max()
+    assert (k == 0.0).sum() > 0.01 * n               # the clamp took part
+
+
+def test_chebyshev_omegas_follow_the_recursion():
+    """ω_1 = 1, ω_2 = 2/(2 − ρ²), ω_t = 4/(4 − ρ² ω_{t−1}); they decrease to
+    2/(1 + √(1 − ρ²)); ρ = 0 is plain Jacobi (ω = 1 throughout)."""
+    rho = 0.9
+    w = [dfsph.chebyshev_omega(1, rho, 1.0)]
+    for t in range(2, 60):
+        w.append(dfsph.chebyshev_omega(t, rho, w[-1]))
+    assert w[0] == 1.0 and w[1] == pytest.approx(2.0 / (2.0 - rho ** 2), rel=1e-15)
+    assert all(a >= b for a, b in zip(w[1:-1], w[2:])) and w[1] > w[2] > w[3] > w[-1]
+    assert w[-1] == pytest.approx(2.0 / (1.0 + math.sqrt(1.0 - rho ** 2)), rel=1e-9)
+    assert all(dfsph.chebyshev_omega(t, 0.0, 1.0) == 1.0 for t in range(1, 5))
+
+
+def test_chebyshev_density_solve_meets_the_tolerance_in_fewer_iterations(splashing):
+    """The splashing state with a uniform compression, solved to a tight tolerance with and
+    without Chebyshev acceleration: both meet the tolerance on the predicted compression of
+    the corrected v* (the solve's own measure), the accelerated one in at most 0.7× the
+    iterations (measured: 121 against 283)."""
+    from sph.solvers.forces import advance_velocity
+    sim = splashing
+    st = sim.st
+    results = {}
+    for rho in (0.0, 0.9):
+        sp = dict(sim.scene["solver"], density_tolerance=1e-6, density_max_iterations=5000,
+                  chebyshev_rho=rho)
+        saved = _solver_state(sim)
+        try:
+            x = st.x[:st.n]
+            st.v[:st.n] -= 2.0 * (x - x.mean(axis=0))
+            sim.gravity()
+            sim.viscosity()
+            advance_velocity(st.n, st.v, st.a, st.dt)
+            st.warm_density[:] = 0.0
+            it, avg, _ = dfsph.density_solve(st, sp)
+            pred = np.maximum(st.rho[:st.n] / st.density0 + st.dt * _divergence(st) - 1.0, 0.0)
+            results[rho] = (it, avg, pred.mean())
+        finally:
+            _restore(sim, saved)
+    (it0, avg0, after0), (it1, avg1, after1) = results[0.0], results[0.9]
+    assert it0 < 5000 and it1 < 5000, results
+    assert avg0 <= 1e-6 and avg1 <= 1e-6, results
+    assert after0 <= 2e-6 and after1 <= 2e-6, results
+    assert it1 <= 0.7 * it0, results
 
 
 # --- naive pairwise references (NumPy, all pairs by brute force, the cubic spline written out)

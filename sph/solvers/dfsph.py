@@ -144,10 +144,12 @@ def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, grad_sum, dv):
 
 @pnjit
 def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, grad_sum, source, factor, k, error,
-                  relax, tension):
+                  relax, tension, k_prev, omega):
     """(A k)_i = Σ_F V_j (dv_i − dv_j)·∇W_ij + Σ_B V_b dv_i·∇W_ib, evaluated as
     dv_i·G_i − V Σ_F dv_j·∇W_ij; residual r = −s − A k; error_i = max(−r, 0);
-    k_i ← max(k_i − relax·α_i·r, 0). With tension: |r| and no clamp."""
+    k_i ← max(k_i − relax·α_i·r, 0). With tension: |r| and no clamp. omega ≠ 1: the
+    Chebyshev step k_i ← max(ω (k̂_i − k_prev_i) + k_prev_i, 0) of the relaxed update k̂,
+    and k_prev_i ← the k_i this update started from (omega = 1: k_prev is not touched)."""
     ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
     for i in prange(n):
         nb = 0.0
@@ -162,10 +164,16 @@ def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, grad_sum, source, fac
         kn = k[i] - relax * factor[i] * r
         if tension:
             error[i] = abs(r)
-            k[i] = kn
         else:
             error[i] = -r if r < 0.0 else 0.0
-            k[i] = kn if kn > 0.0 else 0.0
+            kn = kn if kn > 0.0 else 0.0
+        if omega != 1.0:
+            kp = k_prev[i]
+            k_prev[i] = k[i]
+            kn = omega * (kn - kp) + kp
+            if not tension and kn < 0.0:
+                kn = 0.0
+        k[i] = kn
 
 
 @njit
@@ -208,19 +216,35 @@ def remove_mean(a, n):
         a[i] -= m
 
 
-def jacobi_solve(st, source, k, tolerance, min_iter, max_iter, tension):
+def chebyshev_omega(iteration, rho, previous):
+    """ω of a Chebyshev semi-iteration's iteration (1-based) for a spectral radius ρ of the
+    relaxed Jacobi iteration: 1, then 2/(2 − ρ²), then 4/(4 − ρ² ω_previous)."""
+    if rho <= 0.0 or iteration == 1:
+        return 1.0
+    if iteration == 2:
+        return 2.0 / (2.0 - rho * rho)
+    return 4.0 / (4.0 - rho * rho * previous)
+
+
+def jacobi_solve(st, source, k, tolerance, min_iter, max_iter, tension, rho=0.0):
     """Iterate k until the average error ≤ tolerance; leaves dv for the final k in st.dv.
+    rho > 0: Chebyshev-accelerated (the estimate ρ of the relaxed iteration's spectral
+    radius); 0: plain relaxed Jacobi, as the reference implementation.
     Returns (iterations, average error, max error) of the last checked iterate."""
     n = st.n
     ff = st.ff
     it = 0
     avg = mx = 0.0
+    omega = 1.0
     if tension and st.periodic.all():
         remove_mean(source, n)
+    if rho > 0.0:
+        scale_into(n, k, 1.0, st.k_prev)
     while it < max_iter:
         pressure_velocity(n, st.vol, k, ff.start, ff.index, ff.grad, st.grad_sum, st.dv)
+        omega = chebyshev_omega(it + 1, rho, omega)
         jacobi_update(n, st.vol, st.dv, ff.start, ff.index, ff.grad, st.grad_sum, source,
-                      st.factor, k, st.error, 0.5, tension)
+                      st.factor, k, st.error, 0.5, tension, st.k_prev, omega)
         it += 1
         avg, mx = serial_mean_max(st.error, n)
         if it >= min_iter and avg <= tolerance:
@@ -240,7 +264,7 @@ def divergence_solve(st, p):
                st.k)
     it, avg, mx = jacobi_solve(st, st.source, st.k, p["divergence_tolerance"] / st.dt,
                                p["divergence_min_iterations"], p["divergence_max_iterations"],
-                               p["allow_tension"])
+                               p["allow_tension"], p["chebyshev_rho"])
     add_scaled(n, st.v, st.dv, 1.0)
     scale_into(n, st.k, 1.0, st.warm_div)              # κ_v·Δt: independent of Δt
     return it, avg * st.dt, mx * st.dt
@@ -258,7 +282,7 @@ def density_solve(st, p):
                p["allow_tension"], st.k)
     it, avg, mx = jacobi_solve(st, st.source, st.k, p["density_tolerance"],
                                p["density_min_iterations"], p["density_max_iterations"],
-                               p["allow_tension"])
+                               p["allow_tension"], p["chebyshev_rho"])
     add_scaled(n, st.v, st.dv, 1.0 / dt)
     scale_into(n, st.k, 1.0, st.warm_density)          # κ·Δt²
     return it, avg, mx
