@@ -45,13 +45,17 @@ def test_pressure_velocity_is_the_pairwise_sum(splashing):
     assert np.abs(dv - ref).max() <= 1e-12 * np.abs(ref).max()
 
 
+def _jacobi_inputs(n, seed):
+    """Random Δv, source and k ≥ 0 at the scales of the splashing state's solves, and the rng."""
+    rng = np.random.default_rng(seed)
+    return (rng.normal(0.0, 1e-2, (n, 3)), rng.normal(0.0, 1e-3, n),
+            rng.uniform(0.0, 1e-3, n), rng)
+
+
 def test_jacobi_update_is_the_pairwise_residual(splashing):
     st = splashing.st
     n = st.n
-    rng = np.random.default_rng(5)
-    dv = rng.normal(0.0, 1e-2, (n, 3))
-    source = rng.normal(0.0, 1e-3, n)
-    k0 = rng.uniform(0.0, 1e-3, n)
+    dv, source, k0, _ = _jacobi_inputs(n, 5)
     k, err = k0.copy(), np.zeros(n)
     dfsph.jacobi_update(n, st.vol, dv, st.ff.start, st.ff.index, st.ff.grad, st.grad_sum, source,
                         st.factor, k, err, 0.5, False, np.zeros(n), 1.0)
@@ -72,10 +76,7 @@ def test_chebyshev_step_combines_the_relaxed_update_with_the_iterate_before(spla
     k_prev ← k (docs/methods.md, appendix)."""
     st = splashing.st
     n = st.n
-    rng = np.random.default_rng(6)
-    dv = rng.normal(0.0, 1e-2, (n, 3))
-    source = rng.normal(0.0, 1e-3, n)
-    k0 = rng.uniform(0.0, 1e-3, n)
+    dv, source, k0, rng = _jacobi_inputs(n, 6)
     before = rng.uniform(0.0, 1e-3, n)
     args = (n, st.vol, dv, st.ff.start, st.ff.index, st.ff.grad, st.grad_sum, source, st.factor)
     plain, err = k0.copy(), np.zeros(n)
