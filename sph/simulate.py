@@ -183,16 +183,19 @@ class Simulation:
                               st.fb.w_sum, st.density0, st.rho, st.n_neighbors)
 
     def compute_factors(self):
+        """DFSPH factors α_i and G_i; with the divergence solve on, also Dρ̂/Dt of v (its
+        source) from the same pair loops: nothing changes v between this phase and that."""
         st = self.st
         dfsph.compute_factors(st.n, st.vol, st.ff.start, st.ff.index, st.ff.grad, st.fb.start,
                               st.fb.index, st.fb.source_weight, st.fb.grad, st.factor,
-                              st.grad_sum)
+                              st.grad_sum, self.scene["solver"]["divergence_solve"], st.v,
+                              st.v_b, st.div)
 
     def divergence_solve(self):
         """Make the velocity divergence-free (DFSPH divergence solve, docs/methods.md §1)."""
         sp = self.scene["solver"]
         if sp["divergence_solve"]:
-            it, _, _ = dfsph.divergence_solve(self.st, sp)
+            it, _, _ = dfsph.divergence_solve(self.st, sp, div_current=True)
             self.last["divergence_iterations"] = it
             self.iteration_sums["divergence"] += it
 

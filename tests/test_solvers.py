@@ -45,6 +45,28 @@ def test_pressure_velocity_is_the_pairwise_sum(splashing):
     assert np.abs(dv - ref).max() <= 1e-12 * np.abs(ref).max()
 
 
+def test_factors_keep_the_divergence_bit_for_bit(splashing):
+    """compute_factors with_divergence (the step's factors phase) leaves α_i and G_i as
+    without it, and div_i with the bits velocity_divergence gives (the divergence solve
+    skips its own pass on that promise)."""
+    st = splashing.st
+    n = st.n
+    v = st.v.copy()
+    v[:n] += np.random.default_rng(3).normal(0.0, 0.5, (n, 3))
+    args = (n, st.vol, st.ff.start, st.ff.index, st.ff.grad, st.fb.start, st.fb.index,
+            st.fb.source_weight, st.fb.grad)
+    factor, grad_sum, div = np.zeros(n), np.zeros((n, 3)), np.zeros(n)
+    dfsph.compute_factors(*args, factor, grad_sum, True, v, st.v_b, div)
+    factor0, grad_sum0, div0 = np.zeros(n), np.zeros((n, 3)), np.full(n, 7.0)
+    dfsph.compute_factors(*args, factor0, grad_sum0, False, v, st.v_b, div0)
+    ref = np.zeros(n)
+    dfsph.velocity_divergence(n, st.vol, v, st.ff.start, st.ff.index, st.ff.grad, st.fb.start,
+                              st.fb.index, st.fb.grad, st.fb.source_weight, st.v_b, ref)
+    assert np.array_equal(factor, factor0) and np.array_equal(grad_sum, grad_sum0)
+    assert np.all(div0 == 7.0)                     # without the flag div is not written
+    assert np.abs(ref).max() > 1.0 and np.array_equal(div, ref)
+
+
 def _jacobi_inputs(n, seed):
     """Random Δv, source and k ≥ 0 at the scales of the splashing state's solves, and the rng."""
     rng = np.random.default_rng(seed)

@@ -20,9 +20,10 @@ def compute_density(n, mass, ff_start, ff_w_sum, fb_start, fb_w_sum, density0, r
 
 @pnjit
 def compute_factors(n, vol, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_vol, fb_grad,
-                    factor, grad_sum):
+                    factor, grad_sum, with_divergence, v, v_b, div):
     """α_i = 1 / (|G_i|² + Σ_F |V_j ∇W_ij|²), zero if the sum ≤ 1e-5, with
-    G_i = Σ_F V_j ∇W_ij + Σ_B V_b ∇W_ib, kept in grad_sum for the Jacobi passes."""
+    G_i = Σ_F V_j ∇W_ij + Σ_B V_b ∇W_ib, kept in grad_sum for the Jacobi passes.
+    with_divergence: also div_i of v (velocity_divergence's bits) from the same pair loops."""
     ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
     fb_f, fb_xq, fb_xs, fb_periodic, fb_period, fb_wrap = fb_grad
     for i in prange(n):
@@ -30,8 +31,10 @@ def compute_factors(n, vol, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_
         gy = 0.0
         gz = 0.0
         sq = 0.0
+        d = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
-            gxk, gyk, gzk = pair_gradient(ff_f, ff_xq, ff_xs, i, ff_index[k], k, ff_wrap,
+            j = ff_index[k]
+            gxk, gyk, gzk = pair_gradient(ff_f, ff_xq, ff_xs, i, j, k, ff_wrap,
                                           ff_periodic, ff_period)
             ax = vol * gxk
             ay = vol * gyk
@@ -40,18 +43,27 @@ def compute_factors(n, vol, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_
             gy += ay
             gz += az
             sq += ax * ax + ay * ay + az * az
+            if with_divergence:
+                d += vol * ((v[i, 0] - v[j, 0]) * gxk + (v[i, 1] - v[j, 1]) * gyk
+                            + (v[i, 2] - v[j, 2]) * gzk)
         for k in range(fb_start[i], fb_start[i + 1]):
+            b = fb_index[k]
             vb = fb_vol[k]
-            gxk, gyk, gzk = pair_gradient(fb_f, fb_xq, fb_xs, i, fb_index[k], k, fb_wrap,
+            gxk, gyk, gzk = pair_gradient(fb_f, fb_xq, fb_xs, i, b, k, fb_wrap,
                                           fb_periodic, fb_period)
             gx += vb * gxk
             gy += vb * gyk
             gz += vb * gzk
+            if with_divergence:
+                d += vb * ((v[i, 0] - v_b[b, 0]) * gxk + (v[i, 1] - v_b[b, 1]) * gyk
+                           + (v[i, 2] - v_b[b, 2]) * gzk)
         s = gx * gx + gy * gy + gz * gz + sq
         factor[i] = 1.0 / s if s > 1e-5 else 0.0
         grad_sum[i, 0] = gx
         grad_sum[i, 1] = gy
         grad_sum[i, 2] = gz
+        if with_divergence:
+            div[i] = d
 
 
 @pnjit
@@ -253,12 +265,14 @@ def jacobi_solve(st, source, k, tolerance, min_iter, max_iter, tension, rho=0.0)
     return it, avg, mx
 
 
-def divergence_solve(st, p):
-    """Make v divergence-free (docs/methods.md, appendix); warm start: half the last κ, capped."""
+def divergence_solve(st, p, div_current=False):
+    """Make v divergence-free (docs/methods.md, appendix); warm start: half the last κ, capped.
+    div_current: st.div already holds Dρ̂/Dt of this v (compute_factors with_divergence)."""
     n = st.n
     ff, fb = st.ff, st.fb
-    velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index, fb.grad,
-                        fb.source_weight, st.v_b, st.div)
+    if not div_current:
+        velocity_divergence(n, st.vol, st.v, ff.start, ff.index, ff.grad, fb.start, fb.index,
+                            fb.grad, fb.source_weight, st.v_b, st.div)
     divergence_source(n, st.div, st.n_neighbors, 20, p["allow_tension"], st.source)
     warm_start(n, st.warm_div, st.source, DIVERGENCE_WARM_START_CAP, p["allow_tension"],
                st.k)
