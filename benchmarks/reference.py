@@ -48,6 +48,7 @@ sys.path.insert(0, str(HERE.parent))
 import dam_break as ours  # noqa: E402  (the same child runner and our own measurement)
 from sph.outputs import atomic_write_text, git_commit  # noqa: E402
 from sph.scenes.loader import load_scene  # noqa: E402
+from sph.scenes.schema import SOLVER  # noqa: E402
 
 REFERENCE_TIMERS = ("neighborhood_search", "precomputeValues", "pressureSolve", "divergenceSolve",
                     "computeNonPressureForces", "computeDFSPHFactor")
@@ -212,8 +213,8 @@ def add_parts(row, seconds, which):
     row["part_seconds_rest"] = row["loop_seconds"] - total
 
 
-def run_ours(scale, threads, end_time, runs_dir, chebyshev_rho=0.0):
-    extra = [f"solver.chebyshev_rho={chebyshev_rho}"] if chebyshev_rho else []
+def run_ours(scale, threads, end_time, runs_dir, chebyshev_rho):
+    extra = [f"solver.chebyshev_rho={chebyshev_rho}"]
     row = ours.measure(scale, "none", threads, end_time, runs_dir, extra)
     row["code"] = "this project"
     row["chebyshev_rho"] = chebyshev_rho
@@ -227,7 +228,7 @@ def fmt(v, spec):
     return "–" if v is None or v == "" else format(v, spec)
 
 
-def report(rows, scales, threads, started, argv, chebyshev_rho=0.0):
+def report(rows, scales, threads, started, argv, chebyshev_rho):
     solver = (f"ours Chebyshev-accelerated (`solver.chebyshev_rho` = {chebyshev_rho}), the "
               "reference plain relaxed Jacobi" if chebyshev_rho else
               "both plain relaxed Jacobi (weight ½)")
@@ -302,9 +303,9 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3, help="pairs per scale and thread count")
     ap.add_argument("--end-time", type=float, default=None, help="simulated s (default: the preset's)")
     ap.add_argument("--out", default=str(HERE / "results"), help="output directory")
-    ap.add_argument("--chebyshev-rho", type=float, default=0.0,
-                    help="our solves' Chebyshev ρ (solver.chebyshev_rho; default 0: plain "
-                         "Jacobi like the reference)")
+    ap.add_argument("--chebyshev-rho", type=float, default=None,
+                    help="our solves' Chebyshev ρ (solver.chebyshev_rho; default: the scene "
+                         "schema's default; 0: plain Jacobi like the reference)")
     a = ap.parse_args(argv)
     binary = Path(a.reference) if a.reference else None
     if binary is None or not binary.is_file() or not os.access(binary, os.X_OK):
@@ -314,6 +315,8 @@ def main(argv=None):
         return 0
     if a.repeats < 1:
         ap.error("--repeats must be ≥ 1")
+    if a.chebyshev_rho is None:
+        a.chebyshev_rho = SOLVER["chebyshev_rho"].default
     if not 0.0 <= a.chebyshev_rho < 1.0:
         ap.error("--chebyshev-rho must be in [0, 1)")
     scales = ours.parse_list(a.scales)

@@ -27,8 +27,8 @@ sys.path.insert(0, str(ROOT))
 # name, file, old text, new text, how often old occurs, what the bug is
 MUTATIONS = [
     ("divergence_solve_skipped", "sph/solvers/dfsph.py",
-     '    """Make v divergence-free (docs/methods.md, appendix); warm start: half the last κ, capped."""\n',
-     '    """Make v divergence-free (docs/methods.md, appendix); warm start: half the last κ, capped."""\n'
+     '    div_current: st.div already holds Dρ̂/Dt of this v (compute_factors with_divergence)."""\n',
+     '    div_current: st.div already holds Dρ̂/Dt of this v (compute_factors with_divergence)."""\n'
      '    return 0, 0.0, 0.0\n', 1, "the divergence-free solve returns at once",
      "tests/test_solvers.py::test_divergence_solve_removes_the_velocity_divergence"),
     ("enstrophy_doubled", "sph/diagnostics.py",

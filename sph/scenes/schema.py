@@ -21,7 +21,7 @@ SOLVER = {
     "divergence_max_iterations": Key("int", 100, "maximum divergence-solve iterations", lo=1,
                                      hi=10000),
     "divergence_solve": Key("bool", True, "run the divergence-free solve"),
-    "chebyshev_rho": Key("float", 0.0, "Chebyshev acceleration of both Jacobi solves: the "
+    "chebyshev_rho": Key("float", 0.85, "Chebyshev acceleration of both Jacobi solves: the "
                          "estimate ρ of the relaxed Jacobi iteration's spectral radius (0: plain "
                          "relaxed Jacobi, as SPlisHSPlasH; results change with it)", "", lo=0,
                          hi=1, hi_open=True),

@@ -56,5 +56,8 @@ extremes:
     axes: {cfl_factor: [0.5]}                  # (tables merge over config.yaml's: set, not {})
     methods:
       - {method: none, params: {}}
-      - {method: velocity_correction, params: {relax_factor: [1.0], reading: [restore]}}
+      # α = 1 under the increment reading stays bounded (max 8.8-9.2 m/s at CFL 0.5); under
+      # restore it runs at the speed bound (68.8 of 77.5 m/s with plain Jacobi, over it with
+      # Chebyshev ρ = 0.5 or 0.85; the default study's sweep diverges there): no fixed status
+      - {method: velocity_correction, params: {relax_factor: [1.0], reading: [increment]}}
   full: {enabled: false}
