@@ -4,7 +4,7 @@ shared by the divergence-free and the constant-density solve (docs/methods.md §
 Densities are normalised by ρ0; fluid volumes are V = m/ρ0, boundary volumes V_b (Akinci).
 The unknown k is κ = p/ρ² premultiplied by Δt (divergence) or Δt² (density).
 """
-from ..jit import njit, pnjit, prange
+from ..jit import inline_njit, njit, pnjit, prange
 from ..neighbors import pair_gradient
 
 
@@ -16,6 +16,12 @@ def compute_density(n, mass, ff_start, ff_w_sum, fb_start, fb_w_sum, density0, r
     for i in prange(n):
         rho[i] = mass * ff_w_sum[i] + density0 * fb_w_sum[i]
         n_neighbors[i] = (ff_start[i + 1] - ff_start[i]) + (fb_start[i + 1] - fb_start[i])
+
+
+@inline_njit
+def pair_divergence(w, v, i, u, j, gx, gy, gz):
+    """w (v_i − u_j)·∇W_ij: one pair's term of Dρ̂/Dt (u: the fluid's or the walls' v)."""
+    return w * ((v[i, 0] - u[j, 0]) * gx + (v[i, 1] - u[j, 1]) * gy + (v[i, 2] - u[j, 2]) * gz)
 
 
 @pnjit
@@ -44,8 +50,7 @@ def compute_factors(n, vol, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_
             gz += az
             sq += ax * ax + ay * ay + az * az
             if with_divergence:
-                d += vol * ((v[i, 0] - v[j, 0]) * gxk + (v[i, 1] - v[j, 1]) * gyk
-                            + (v[i, 2] - v[j, 2]) * gzk)
+                d += pair_divergence(vol, v, i, v, j, gxk, gyk, gzk)
         for k in range(fb_start[i], fb_start[i + 1]):
             b = fb_index[k]
             vb = fb_vol[k]
@@ -55,8 +60,7 @@ def compute_factors(n, vol, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_
             gy += vb * gyk
             gz += vb * gzk
             if with_divergence:
-                d += vb * ((v[i, 0] - v_b[b, 0]) * gxk + (v[i, 1] - v_b[b, 1]) * gyk
-                           + (v[i, 2] - v_b[b, 2]) * gzk)
+                d += pair_divergence(vb, v, i, v_b, b, gxk, gyk, gzk)
         s = gx * gx + gy * gy + gz * gz + sq
         factor[i] = 1.0 / s if s > 1e-5 else 0.0
         grad_sum[i, 0] = gx
@@ -78,14 +82,12 @@ def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_ind
             j = ff_index[k]
             gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, k, ff_wrap,
                                        ff_periodic, ff_period)
-            s += vol * ((v[i, 0] - v[j, 0]) * gx + (v[i, 1] - v[j, 1]) * gy
-                        + (v[i, 2] - v[j, 2]) * gz)
+            s += pair_divergence(vol, v, i, v, j, gx, gy, gz)
         for k in range(fb_start[i], fb_start[i + 1]):
             b = fb_index[k]
             gx, gy, gz = pair_gradient(fb_f, fb_xq, fb_xs, i, b, k, fb_wrap,
                                        fb_periodic, fb_period)
-            s += fb_vol[k] * ((v[i, 0] - v_b[b, 0]) * gx + (v[i, 1] - v_b[b, 1]) * gy
-                              + (v[i, 2] - v_b[b, 2]) * gz)
+            s += pair_divergence(fb_vol[k], v, i, v_b, b, gx, gy, gz)
         div[i] = s
 
 
