@@ -123,6 +123,61 @@ def regrow_regions(region, block_pairs, nblocks, top, slack, redo):
     return top
 
 
+@inline_njit
+def query_box(xq, q_particles, first, last):
+    """The bounding box (lo x, y, z, hi x, y, z) of the query points q_particles[first:last]."""
+    i = q_particles[first]
+    lx, ly, lz = xq[i, 0], xq[i, 1], xq[i, 2]
+    hx, hy, hz = lx, ly, lz
+    for s in range(first + 1, last):
+        i = q_particles[s]
+        lx = min(lx, xq[i, 0])
+        ly = min(ly, xq[i, 1])
+        lz = min(lz, xq[i, 2])
+        hx = max(hx, xq[i, 0])
+        hy = max(hy, xq[i, 1])
+        hz = max(hz, xq[i, 2])
+    return lx, ly, lz, hx, hy, hz
+
+
+@inline_njit
+def box_gap(below, above):
+    """max(below, above, 0): a point's distance to an interval on one axis."""
+    g = below if below > above else above
+    return g if g > 0.0 else 0.0
+
+
+@inline_njit
+def copy_candidates(first, last, m, s_particles, xs, bx, by, bz, bj, size, prune, box, h2):
+    """Append sources s_particles[first:last] to the candidate rows from position m (no
+    store past size; the count goes on) and return the new count. prune: skip a source whose
+    distance to box (query_box of the cell's queries) is ≥ the support: no query can reach
+    it, exactly (x ↦ fl(q − x) is monotone, so each computed |q − x| is ≥ the computed
+    distance to the box on that axis, and their squares summed in the same order are too)."""
+    lx, ly, lz, hx, hy, hz = box
+    mu = np.uint64(m)                      # unsigned: no negative-index wraparound code
+    su = np.uint64(size)
+    for s in range(np.uint64(first), np.uint64(last)):
+        j = s_particles[s]
+        ju = np.uint64(j)
+        x = xs[ju, 0]
+        y = xs[ju, 1]
+        z = xs[ju, 2]
+        if mu < su:
+            bx[mu] = x
+            by[mu] = y
+            bz[mu] = z
+            bj[mu] = j
+        if prune:                          # selects, not branches: keep is unpredictable
+            ex = box_gap(lx - x, x - hx)
+            ey = box_gap(ly - y, y - hy)
+            ez = box_gap(lz - z, z - hz)
+            mu += np.uint64(ex * ex + ey * ey + ez * ez < h2)
+        else:
+            mu += np.uint64(1)
+    return np.int64(mu)
+
+
 @pnjit
 def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, periodic, period,
                    support, exclude_self, self_offset, self_in_cells, blocks, nblocks, nt, cand,
@@ -130,7 +185,9 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                    redo, region, block_pairs, hits, hit_start, counts):
     """Neighbours of every query point, cell by cell: the sources of a cell's 27-cell
     neighbourhood are copied once into a contiguous buffer and tested against each query of
-    the cell. Block b (only where redo[b]) writes its queries' source indices one after
+    the cell; without periodic axes a source at ≥ support from the bounding box of the cell's
+    queries is left out of the buffer (copy_candidates: exact, the same hits; at 97k it
+    leaves ~40 % of the fluid list's tests and ~30 % of the wall list's). Block b (only where redo[b]) writes its queries' source indices one after
     another into its own region hits[region[b, 0]:region[b, 1]]: query i's run starts at
     hit_start[i], its true length is counts[i], and block_pairs[b] is the block's total (a
     total over its region means: rescan it with a larger one); exclude_self skips source
@@ -168,6 +225,7 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
             cx = c // (dims[2] * dims[1])
             m = 0
             self_base = 0                  # candidate of the cell's first point (self_in_cells)
+            box = query_box(xq, q_particles, q_start[c], q_start[c + 1])
             for ox in range(-1, 2):
                 gx = cx + ox
                 if periodic[0]:
@@ -188,16 +246,15 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                         else:              # cells cz-1..cz+1 are contiguous in the sort
                             c0 = base + max(cz - 1, 0)
                             c1 = base + min(cz + 1, dims[2] - 1)
+                        split = s_start[c1 + 1]    # the query's own cell starts here
                         if self_in_cells and ox == 0 and oy == 0 and c0 <= c <= c1:
-                            self_base = m + (s_start[c] - s_start[c0])
-                        for s in range(s_start[c0], s_start[c1 + 1]):
-                            if m < size:
-                                j = s_particles[s]
-                                bx[m] = xs[j, 0]
-                                by[m] = xs[j, 1]
-                                bz[m] = xs[j, 2]
-                                bj[m] = j
-                            m += 1
+                            split = s_start[c]
+                        m = copy_candidates(s_start[c0], split, m, s_particles, xs, bx, by, bz,
+                                            bj, size, not wrap, box, h2)
+                        if split < s_start[c1 + 1]:
+                            self_base = m
+                            m = copy_candidates(split, s_start[c1 + 1], m, s_particles, xs, bx,
+                                                by, bz, bj, size, not wrap, box, h2)
             if m > size:
                 need[b] = max(need[b], m)
                 continue
@@ -222,7 +279,14 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                         for t in range(lo, hi):
                             hit = (r2[t] < h2) & (bj[t] != me)
                             mask |= np.uint64(hit) << (t - lo)
-                    else:                  # branch-free, so the compiler vectorises it
+                    elif me < 0:           # branch-free, so the compiler vectorises it
+                        for t in range(lo, hi):
+                            dx = qx - bx[t]
+                            dy = qy - by[t]
+                            dz = qz - bz[t]
+                            hit = dx * dx + dy * dy + dz * dz < h2
+                            mask |= np.uint64(hit) << (t - lo)
+                    else:                  # ... and with an index to skip
                         for t in range(lo, hi):
                             dx = qx - bx[t]
                             dy = qy - by[t]
@@ -402,15 +466,29 @@ class CellList:
         self.grid = None
         self.cell_start = np.zeros(1, dtype=np.int64)
         self.fill = np.zeros(1, dtype=np.int64)
+        self.blocks = np.zeros((1, 2), dtype=np.int64)
+        self.nblocks = -1                   # -1: not split since the last build
 
     def build(self, grid, x, n):
         self.grid = grid
+        self.nblocks = -1
         if self.cell_start.shape[0] != grid.ncells + 1:
             self.cell_start = np.zeros(grid.ncells + 1, dtype=np.int64)
             self.fill = np.zeros(grid.ncells, dtype=np.int64)
         cell_ids(x, n, grid.origin, grid.cell, grid.dims, grid.periodic, self.cell_id)
         counting_sort(self.cell_id, n, grid.ncells, self.cell_start, self.fill,
                       self.cell_particles)
+
+    def query_blocks(self, n):
+        """(blocks, count): the cells split into runs of ≥ BLOCK_POINTS points (cell_blocks),
+        once per build: the fluid and the wall list of a step share the fluid's split."""
+        if self.nblocks < 0:
+            most = n // BLOCK_POINTS + 2      # every block but the last holds ≥ BLOCK_POINTS
+            if self.blocks.shape[0] < most:
+                self.blocks = np.zeros((most, 2), dtype=np.int64)
+            self.nblocks = cell_blocks(self.cell_start, self.grid.ncells, BLOCK_POINTS,
+                                       self.blocks)
+        return self.blocks, self.nblocks
 
     def mark_sorted(self, n):
         """The points were permuted into cell order: cell_particles becomes the identity."""
@@ -442,7 +520,6 @@ class NeighborList:
         self.counts = np.zeros(capacity, dtype=np.int64)
         self.hit_start = np.zeros(capacity, dtype=np.uint64)      # scan output, per query ...
         self.hits = np.zeros(max(capacity * pairs_per_point, 1), dtype=np.uint32)  # ... its run
-        self.blocks = np.zeros((1, 2), dtype=np.int64)
         self.region = np.zeros((1, 2), dtype=np.uint64)
         self.block_pairs = np.zeros(1, dtype=np.uint64)
         self.redo = np.zeros(1, dtype=np.bool_)
@@ -476,10 +553,7 @@ class NeighborList:
         if qcells is None:
             qcells = CellList(nq)
             qcells.build(g, xq, nq)
-        most = nq // BLOCK_POINTS + 2        # every block but the last holds ≥ BLOCK_POINTS
-        if self.blocks.shape[0] < most:
-            self.blocks = np.zeros((most, 2), dtype=np.int64)
-        nblocks = cell_blocks(qcells.cell_start, g.ncells, BLOCK_POINTS, self.blocks)
+        blocks, nblocks = qcells.query_blocks(nq)
         if self.hit_start.shape[0] < nq:
             self.hit_start = np.zeros(nq, dtype=np.uint64)
             self.counts = np.zeros(nq, dtype=np.int64)
@@ -490,7 +564,7 @@ class NeighborList:
             self.region = np.zeros((nblocks, 2), dtype=np.uint64)
             self.block_pairs = np.zeros(nblocks, dtype=np.uint64)
             self.redo = np.zeros(nblocks, dtype=np.bool_)
-        top = block_regions(self.blocks, nblocks, qcells.cell_start, self.counts,
+        top = block_regions(blocks, nblocks, qcells.cell_start, self.counts,
                             qcells.cell_particles, REGION_SLACK, REGION_PER_QUERY, self.region)
         self.redo[:nblocks] = True
         while True:
@@ -500,7 +574,7 @@ class NeighborList:
                 self.hits = hits
             scan_neighbors(xq, qcells.cell_start, qcells.cell_particles, xs, cells.cell_start,
                            cells.cell_particles, g.dims, g.periodic, g.period, self.support,
-                           exclude_self, self_offset, self_in_cells, self.blocks, nblocks,
+                           exclude_self, self_offset, self_in_cells, blocks, nblocks,
                            numba.get_num_threads(), self.cand, self.cand_j, self.need,
                            self.redo, self.region, self.block_pairs, self.hits,
                            self.hit_start, self.counts)

@@ -59,6 +59,24 @@ def test_lattice_points_and_cross_set_match_brute_force():
     assert csr_sets(nl2, len(x)) == naive_neighbors(x, xs, 2 * d, (False,) * 3, None, False)
 
 
+def test_sources_a_rounding_error_from_the_support_match_brute_force():
+    """Sources within a few ulps of distance h from a query: the scan's per-cell pruning
+    (a source ≥ h from the box of a cell's queries is skipped) keeps exactly the brute
+    force's hits, nothing lost or added at the edge of the support."""
+    rng = np.random.default_rng(7)
+    h = 0.1
+    xq = rng.uniform(0.3, 0.4, (40, 3))
+    dirs = rng.normal(size=(3000, 3))
+    dirs /= np.linalg.norm(dirs, axis=1)[:, None]
+    dirs[:600] = np.eye(3)[rng.integers(0, 3, 600)] * rng.choice([-1.0, 1.0], (600, 1))
+    scale = h * (1.0 + rng.integers(-6, 7, 3000) * np.finfo(float).eps)
+    xs = xq[rng.integers(0, len(xq), 3000)] + dirs * scale[:, None]
+    nl, _ = search(xq, xs, h, exclude_self=False)
+    hits = naive_neighbors(xq, xs, h, (False,) * 3, None, False)
+    assert sum(map(len, hits)) > 100           # the shell straddles h: some in, some out
+    assert csr_sets(nl, len(xq)) == hits
+
+
 @pytest.mark.parametrize("periodic", [(True, True, True), (True, False, True)])
 def test_periodic_matches_brute_force_minimum_image(periodic):
     rng = np.random.default_rng(5)

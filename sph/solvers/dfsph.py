@@ -71,11 +71,9 @@ def compute_factors(n, vol, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_
 
 
 @pnjit
-def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_grad,
-                        fb_vol, v_b, div):
-    """div_i = Σ_F V_j v_ij·∇W_ij + Σ_B V_b (v_i − v_b)·∇W_ib  (= Dρ̂/Dt, >0 compressing)."""
+def fluid_divergence(n, vol, v, ff_start, ff_index, ff_grad, div):
+    """div_i = Σ_F V_j v_ij·∇W_ij (the fluid part of velocity_divergence)."""
     ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
-    fb_f, fb_xq, fb_xs, fb_periodic, fb_period, fb_wrap = fb_grad
     for i in prange(n):
         s = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
@@ -83,12 +81,30 @@ def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_ind
             gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, k, ff_wrap,
                                        ff_periodic, ff_period)
             s += pair_divergence(vol, v, i, v, j, gx, gy, gz)
+        div[i] = s
+
+
+@pnjit
+def add_wall_divergence(n, v, fb_start, fb_index, fb_grad, fb_vol, v_b, div):
+    """div_i += Σ_B V_b (v_i − v_b)·∇W_ib, continuing each fluid sum in order."""
+    fb_f, fb_xq, fb_xs, fb_periodic, fb_period, fb_wrap = fb_grad
+    for i in prange(n):
+        s = div[i]
         for k in range(fb_start[i], fb_start[i + 1]):
             b = fb_index[k]
             gx, gy, gz = pair_gradient(fb_f, fb_xq, fb_xs, i, b, k, fb_wrap,
                                        fb_periodic, fb_period)
             s += pair_divergence(fb_vol[k], v, i, v_b, b, gx, gy, gz)
         div[i] = s
+
+
+def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_grad,
+                        fb_vol, v_b, div):
+    """div_i = Σ_F V_j v_ij·∇W_ij + Σ_B V_b (v_i − v_b)·∇W_ib  (= Dρ̂/Dt, >0 compressing).
+    Two kernels, the wall sum continuing the fluid one (the bits of one loop): one prange
+    kernel holding both loops ran ~30 % slower at 97k (benchmarks/README.md, pair_costs)."""
+    fluid_divergence(n, vol, v, ff_start, ff_index, ff_grad, div)
+    add_wall_divergence(n, v, fb_start, fb_index, fb_grad, fb_vol, v_b, div)
 
 
 @pnjit
