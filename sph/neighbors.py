@@ -187,11 +187,11 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
     neighbourhood are copied once into a contiguous buffer and tested against each query of
     the cell; without periodic axes a source at ≥ support from the bounding box of the cell's
     queries is left out of the buffer (copy_candidates: exact, the same hits; at 97k it
-    leaves ~40 % of the fluid list's tests and ~30 % of the wall list's). Block b (only where redo[b]) writes its queries' source indices one after
-    another into its own region hits[region[b, 0]:region[b, 1]]: query i's run starts at
-    hit_start[i], its true length is counts[i], and block_pairs[b] is the block's total (a
-    total over its region means: rescan it with a larger one); exclude_self skips source
-    i + self_offset. self_in_cells (queries and sources are one cell list, offset 0): the
+    leaves ~40 % of the fluid list's tests and ~30 % of the wall list's). Block b (only where
+    redo[b]) writes its queries' source indices one after another into its own region
+    hits[region[b, 0]:region[b, 1]]: query i's run starts at hit_start[i], its true length is
+    counts[i], and block_pairs[b] is the block's total (a total over its region means: rescan
+    it with a larger one); exclude_self skips source i + self_offset. self_in_cells (queries and sources are one cell list, offset 0): the
     query's own candidate is known by position, so its bit is cleared instead of an index
     test on every candidate. A query's candidates are tested 64 at a time into a bit mask (a
     compare that vectorises), whose set bits are then written in order: the same hits in the

@@ -102,7 +102,7 @@ def velocity_divergence(n, vol, v, ff_start, ff_index, ff_grad, fb_start, fb_ind
                         fb_vol, v_b, div):
     """div_i = Σ_F V_j v_ij·∇W_ij + Σ_B V_b (v_i − v_b)·∇W_ib  (= Dρ̂/Dt, >0 compressing).
     Two kernels, the wall sum continuing the fluid one (the bits of one loop): one prange
-    kernel holding both loops ran ~30 % slower at 97k (benchmarks/README.md, pair_costs)."""
+    kernel holding both loops ran ~30 % slower at 97k (benchmarks/README.md)."""
     fluid_divergence(n, vol, v, ff_start, ff_index, ff_grad, div)
     add_wall_divergence(n, v, fb_start, fb_index, fb_grad, fb_vol, v_b, div)
 
