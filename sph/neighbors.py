@@ -191,11 +191,12 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
     redo[b]) writes its queries' source indices one after another into its own region
     hits[region[b, 0]:region[b, 1]]: query i's run starts at hit_start[i], its true length is
     counts[i], and block_pairs[b] is the block's total (a total over its region means: rescan
-    it with a larger one); exclude_self skips source i + self_offset. self_in_cells (queries and sources are one cell list, offset 0): the
-    query's own candidate is known by position, so its bit is cleared instead of an index
-    test on every candidate. A query's candidates are tested 64 at a time into a bit mask (a
-    compare that vectorises), whose set bits are then written in order: the same hits in the
-    same order as a test-and-append per candidate, without a store for every miss.
+    it with a larger one); exclude_self skips source i + self_offset, by index among the
+    hits. self_in_cells (queries and sources are one cell list, offset 0): the query's own
+    candidate is known by position, so its bit is cleared instead. A query's candidates are
+    tested 64 at a time into a bit mask (a compare that vectorises), whose set bits are then
+    written in order: the same hits in the same order as a test-and-append per candidate,
+    without a store for every miss.
     Block b's candidates go to its rows cand[b] (x, y, z; r² with periodic axes) and
     cand_j[b]; a cell with more candidates than a row holds is skipped and need[b] says how
     many it has (rescan with longer rows). Sources are visited in cell order, then index
@@ -277,28 +278,22 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                     mask = np.uint64(0)    # bit t - lo: candidate t is a neighbour
                     if wrap:
                         for t in range(lo, hi):
-                            hit = (r2[t] < h2) & (bj[t] != me)
-                            mask |= np.uint64(hit) << (t - lo)
-                    elif me < 0:           # branch-free, so the compiler vectorises it
+                            mask |= np.uint64(r2[t] < h2) << (t - lo)
+                    else:                  # branch-free, so the compiler vectorises it
                         for t in range(lo, hi):
                             dx = qx - bx[t]
                             dy = qy - by[t]
                             dz = qz - bz[t]
                             hit = dx * dx + dy * dy + dz * dz < h2
                             mask |= np.uint64(hit) << (t - lo)
-                    else:                  # ... and with an index to skip
-                        for t in range(lo, hi):
-                            dx = qx - bx[t]
-                            dy = qy - by[t]
-                            dz = qz - bz[t]
-                            hit = (dx * dx + dy * dy + dz * dz < h2) & (bj[t] != me)
-                            mask |= np.uint64(hit) << (t - lo)
                     if lo <= me_at < hi:   # the query itself (self_in_cells)
                         mask &= ~(one << (me_at - lo))
                     while mask != np.uint64(0):
-                        if cnt < room:
-                            hits[pos + cnt] = bj[lo + np.uint64(trailing_zeros(mask))]
-                        cnt += one
+                        j = bj[lo + np.uint64(trailing_zeros(mask))]
+                        if j != me:        # the query itself (exclude_self, by index)
+                            if cnt < room:
+                                hits[pos + cnt] = j
+                            cnt += one
                         mask &= mask - one
                 hit_start[i] = pos
                 counts[i] = cnt
