@@ -13,26 +13,30 @@ from .jit import inline_njit, njit, pnjit, prange
 from .kernels import cubic_w, cubic_w_and_grad_factor
 
 
-@njit
-def _cell_coord(p, origin, cell, dims, periodic, axis):
-    c = int(math.floor((p - origin[axis]) / cell[axis]))
-    if periodic[axis]:
-        c = c % dims[axis]
-    elif c < 0:
-        c = 0
-    elif c >= dims[axis]:
-        c = dims[axis] - 1
-    return c
+@inline_njit
+def cell_coord(p, origin, cell, dim, periodic):
+    """Cell index of coordinate p on one axis: floor((p − origin)/cell), wrapped on a periodic
+    axis, clamped into [0, dim) otherwise (clamped as a float, so the loop vectorises)."""
+    q = math.floor((p - origin) / cell)
+    if periodic:
+        return int(q) % dim
+    q = q if q > 0.0 else 0.0
+    q = q if q < dim - 1.0 else dim - 1.0
+    return int(q)
 
 
 @pnjit
 def cell_ids(x, n, origin, cell, dims, periodic, cid):
     """Linear cell index of each point x[:n]."""
+    o0, o1, o2 = origin[0], origin[1], origin[2]    # scalars: the loop reads no array but x
+    c0, c1, c2 = cell[0], cell[1], cell[2]
+    d0, d1, d2 = dims[0], dims[1], dims[2]
+    p0, p1, p2 = periodic[0], periodic[1], periodic[2]
     for i in prange(n):
-        cx = _cell_coord(x[i, 0], origin, cell, dims, periodic, 0)
-        cy = _cell_coord(x[i, 1], origin, cell, dims, periodic, 1)
-        cz = _cell_coord(x[i, 2], origin, cell, dims, periodic, 2)
-        cid[i] = (cx * dims[1] + cy) * dims[2] + cz
+        cx = cell_coord(x[i, 0], o0, c0, d0, p0)
+        cy = cell_coord(x[i, 1], o1, c1, d1, p1)
+        cz = cell_coord(x[i, 2], o2, c2, d2, p2)
+        cid[i] = (cx * d1 + cy) * d2 + cz
 
 
 @njit
@@ -75,21 +79,21 @@ def pair_offset(xa, i, xb, j, wrap, periodic, period):
 @njit
 def cell_blocks(cell_start, ncells, target, blocks):
     """Split cells into contiguous ranges holding ≥ target points each (the last may hold
-    fewer), skipping empty runs; blocks[k] = (first cell, last cell + 1). Returns the count."""
+    fewer), skipping empty runs; blocks[k] = (first cell, last cell + 1). Returns the count.
+    A block runs from the cell of the next point p to the cell of point p + target − 1
+    (binary searches in cell_start: O(blocks · log cells), not a walk over every cell)."""
+    starts = cell_start[:ncells + 1]
+    n = starts[ncells]
     nb = 0
-    c = 0
-    while c < ncells:
-        while c < ncells and cell_start[c + 1] == cell_start[c]:
-            c += 1
-        if c == ncells:
-            break
-        lo = c
-        while c < ncells and cell_start[c + 1] - cell_start[lo] < target:
-            c += 1
-        c = min(c + 1, ncells)
+    p = starts[0]
+    while p < n:
+        lo = np.searchsorted(starts, p, side="right") - 1      # the cell holding point p
+        last = p + target - 1
+        hi = np.searchsorted(starts, last, side="right") if last < n else ncells
         blocks[nb, 0] = lo
-        blocks[nb, 1] = c
+        blocks[nb, 1] = hi
         nb += 1
+        p = starts[hi]
     return nb
 
 
@@ -384,13 +388,31 @@ def identity(a, n):
 
 @pnjit
 def permute_rows(a, order, n, scratch):
-    """a[:n] = a[order[:n]] (rows), through scratch."""
-    for i in prange(n):
-        for c in range(a.shape[1]):
-            scratch[i, c] = a[order[i], c]
-    for i in prange(n):
-        for c in range(a.shape[1]):
-            a[i, c] = scratch[i, c]
+    """a[:n] = a[order[:n]] (rows), through scratch. One and three columns (every engine
+    field) have their own loops: a loop over a.shape[1] per row is ~3× slower."""
+    cols = a.shape[1]
+    if cols == 1:
+        for i in prange(n):
+            scratch[i, 0] = a[order[i], 0]
+        for i in prange(n):
+            a[i, 0] = scratch[i, 0]
+    elif cols == 3:
+        for i in prange(n):
+            o = order[i]
+            scratch[i, 0] = a[o, 0]
+            scratch[i, 1] = a[o, 1]
+            scratch[i, 2] = a[o, 2]
+        for i in prange(n):
+            a[i, 0] = scratch[i, 0]
+            a[i, 1] = scratch[i, 1]
+            a[i, 2] = scratch[i, 2]
+    else:
+        for i in prange(n):
+            for c in range(cols):
+                scratch[i, c] = a[order[i], c]
+        for i in prange(n):
+            for c in range(cols):
+                a[i, c] = scratch[i, c]
 
 
 @njit
@@ -417,14 +439,20 @@ def prefix_sum(counts, n, start):
 
 @njit
 def bounding_box(x, n, lo, hi):
-    """Serial min/max over x[:n] folded into lo, hi."""
+    """Serial min/max over x[:n] folded into lo, hi (NaN ignored). Scalars and selects: the
+    loop vectorises."""
+    lx, ly, lz = lo[0], lo[1], lo[2]
+    hx, hy, hz = hi[0], hi[1], hi[2]
     for i in range(n):
-        for a in range(3):
-            v = x[i, a]
-            if v < lo[a]:
-                lo[a] = v
-            if v > hi[a]:
-                hi[a] = v
+        vx, vy, vz = x[i, 0], x[i, 1], x[i, 2]
+        lx = vx if vx < lx else lx
+        ly = vy if vy < ly else ly
+        lz = vz if vz < lz else lz
+        hx = vx if vx > hx else hx
+        hy = vy if vy > hy else hy
+        hz = vz if vz > hz else hz
+    lo[0], lo[1], lo[2] = lx, ly, lz
+    hi[0], hi[1], hi[2] = hx, hy, hz
 
 
 class Grid:

@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from sph.neighbors import CellList, Grid, NeighborList
+from sph.neighbors import (CellList, Grid, NeighborList, bounding_box, cell_blocks, cell_ids,
+                           permute_rows)
 
 
 def naive_neighbors(xq, xs, h, periodic, period, exclude_self):
@@ -140,6 +141,83 @@ def test_one_cell_list_for_queries_and_sources_gives_the_same_lists(periodic):
     assert csr_sets(own, len(x)) == naive_neighbors(x, x, h, periodic, period, True)
     assert 7 in raw(own, 3) and 3 not in raw(own, 3)
     assert np.array_equal(own.w_sum[:len(x)], other.w_sum[:len(x)])
+
+
+@pytest.mark.parametrize("periodic", [(False, False, False), (True, False, True)])
+def test_cell_ids_are_floor_of_the_offset_clamped_or_wrapped(periodic):
+    """Points inside, outside and exactly on cell faces get floor((x − origin)/cell) per
+    axis, clamped into the grid, or wrapped on a periodic axis; the linear index is
+    (cx·ny + cy)·nz + cz."""
+    rng = np.random.default_rng(5)
+    lo, hi = np.array([-0.3, 0.0, 0.1]), np.array([0.9, 0.7, 0.8])
+    grid = Grid(lo, hi, 0.1, periodic, np.where(periodic, hi - lo, 0.0))
+    top = grid.origin + grid.cell * grid.dims
+    x = rng.uniform(grid.origin - 0.35, top + 0.35, (4000, 3))
+    x[:500] = grid.origin + grid.cell * rng.integers(-3, grid.dims + 3, (500, 3))   # on faces
+    x[500] = np.nextafter(grid.origin, -np.inf)
+    cid = np.zeros(len(x), dtype=np.int32)
+    cell_ids(x, len(x), grid.origin, grid.cell, grid.dims, grid.periodic, cid)
+    c = np.floor((x - grid.origin) / grid.cell).astype(np.int64)
+    c = np.where(grid.periodic, np.mod(c, grid.dims), np.clip(c, 0, grid.dims - 1))
+    assert np.array_equal(cid, (c[:, 0] * grid.dims[1] + c[:, 1]) * grid.dims[2] + c[:, 2])
+    assert cid.min() >= 0 and cid.max() < grid.ncells
+
+
+def test_bounding_box_folds_into_the_given_bounds_and_skips_nan():
+    rng = np.random.default_rng(6)
+    x = rng.normal(size=(1001, 3))
+    x[17, 1] = np.nan
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    bounding_box(x, len(x), lo, hi)
+    assert np.array_equal(lo, np.nanmin(x, axis=0)) and np.array_equal(hi, np.nanmax(x, axis=0))
+    lo2, hi2 = np.full(3, -50.0), np.full(3, 50.0)      # already wider: unchanged
+    bounding_box(x, len(x), lo2, hi2)
+    assert (lo2 == -50.0).all() and (hi2 == 50.0).all()
+
+
+@pytest.mark.parametrize("cols", [1, 2, 3, 5])
+def test_permute_rows_gathers_the_first_n_rows_and_leaves_the_rest(cols):
+    rng = np.random.default_rng(cols)
+    a = rng.normal(size=(300, cols))
+    order = rng.permutation(250).astype(np.int32)
+    want = a.copy()
+    want[:250] = a[order]
+    permute_rows(a, order, 250, np.empty_like(a))
+    assert np.array_equal(a, want)
+
+
+def walked_blocks(cell_start, ncells, target):
+    """cell_blocks' split by a walk over every cell."""
+    out, c = [], 0
+    while c < ncells:
+        while c < ncells and cell_start[c + 1] == cell_start[c]:
+            c += 1
+        if c == ncells:
+            break
+        lo = c
+        while c < ncells and cell_start[c + 1] - cell_start[lo] < target:
+            c += 1
+        c = min(c + 1, ncells)
+        out.append((lo, c))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_cell_blocks_hold_target_points_from_the_first_non_empty_cell(seed):
+    """Each block starts at a non-empty cell and ends at the first cell that brings it to
+    ≥ target points (the last block takes the rest): the split of a walk over every cell."""
+    rng = np.random.default_rng(seed)
+    ncells = int(rng.integers(1, 400))
+    counts = rng.integers(0, 9, ncells) * (rng.random(ncells) < rng.random())   # empty runs
+    if seed == 0:
+        counts[:] = 0                                                           # no points
+    cell_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    target = int(rng.integers(1, 40))
+    blocks = np.zeros((ncells + 2, 2), dtype=np.int64)
+    nb = cell_blocks(cell_start, ncells, target, blocks)
+    assert [tuple(b) for b in blocks[:nb].tolist()] == walked_blocks(cell_start, ncells, target)
+    for lo, hi in blocks[:max(nb - 1, 0)]:
+        assert cell_start[hi] - cell_start[lo] >= target > cell_start[hi - 1] - cell_start[lo]
 
 
 def test_short_periodic_axis_is_rejected():
