@@ -179,7 +179,9 @@ def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, grad_sum, source, fac
     dv_i·G_i − V Σ_F dv_j·∇W_ij; residual r = −s − A k; error_i = max(−r, 0);
     k_i ← max(k_i − relax·α_i·r, 0). With tension: |r| and no clamp. omega ≠ 1: the
     Chebyshev step k_i ← max(ω (k̂_i − k_prev_i) + k_prev_i, 0) of the relaxed update k̂,
-    and k_prev_i ← the k_i this update started from (omega = 1: k_prev is not touched)."""
+    and k_prev_i ← the k_i this update started from (omega = 1: k_prev is not touched).
+    Two loops: the pair sums (into error), then the updates; one loop holding both ran ~10 %
+    slower (its pair loop compiled worse)."""
     ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
     for i in prange(n):
         nb = 0.0
@@ -188,8 +190,10 @@ def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, grad_sum, source, fac
             gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, m, ff_wrap,
                                        ff_periodic, ff_period)
             nb += dv[j, 0] * gx + dv[j, 1] * gy + dv[j, 2] * gz
+        error[i] = nb                      # Σ_F dv_j·∇W_ij until the update below
+    for i in prange(n):
         ak = dv[i, 0] * grad_sum[i, 0] + dv[i, 1] * grad_sum[i, 1] + dv[i, 2] * grad_sum[i, 2] \
-            - vol * nb
+            - vol * error[i]
         r = -source[i] - ak
         kn = k[i] - relax * factor[i] * r
         if tension:
