@@ -532,8 +532,10 @@ class NeighborList:
     wraparound in the pair loops. ∇W_ij = f_k·(x_i − x_j) keeps only the scalar f_k per pair:
     kernels take grad = (f, x_query, x_source, periodic, period, wrap) and pair_gradient
     rebuilds the vector with the bits a stored one had (positions do not move between a
-    build and the step's last use). 8 bytes a pair instead of 24 for ∇W and none for W: at
-    97k particles 360 MB peak instead of 600, for ~10 % more time in the solver loops."""
+    build and the step's last use). The solver and force passes instead multiply their pair
+    scalars into f_k first and scale x_i − x_j once, (c f_k)(x_i − x_j): two multiplications
+    fewer a pair. 8 bytes a pair instead of 24 for ∇W and none for W: at 97k particles
+    360 MB peak instead of 600, for ~10 % more time in the solver loops."""
 
     def __init__(self, capacity, support, pairs_per_point=40, with_weight=False):
         self.support = support

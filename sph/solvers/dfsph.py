@@ -5,7 +5,7 @@ Densities are normalised by ρ0; fluid volumes are V = m/ρ0, boundary volumes V
 The unknown k is κ = p/ρ² premultiplied by Δt (divergence) or Δt² (density).
 """
 from ..jit import inline_njit, njit, pnjit, prange
-from ..neighbors import pair_gradient
+from ..neighbors import pair_offset
 
 
 @pnjit
@@ -19,9 +19,10 @@ def compute_density(n, mass, ff_start, ff_w_sum, fb_start, fb_w_sum, density0, r
 
 
 @inline_njit
-def pair_divergence(w, v, i, u, j, gx, gy, gz):
-    """w (v_i − u_j)·∇W_ij: one pair's term of Dρ̂/Dt (u: the fluid's or the walls' v)."""
-    return w * ((v[i, 0] - u[j, 0]) * gx + (v[i, 1] - u[j, 1]) * gy + (v[i, 2] - u[j, 2]) * gz)
+def pair_divergence(c, v, i, u, j, dx, dy, dz):
+    """c (v_i − u_j)·x_ij, c = w f_k: one pair's term w (v_i − u_j)·∇W_ij of Dρ̂/Dt (u: the
+    fluid's or the walls' v)."""
+    return c * ((v[i, 0] - u[j, 0]) * dx + (v[i, 1] - u[j, 1]) * dy + (v[i, 2] - u[j, 2]) * dz)
 
 
 @pnjit
@@ -29,7 +30,9 @@ def compute_factors(n, vol, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_
                     factor, grad_sum, with_divergence, v, v_b, div):
     """α_i = 1 / (|G_i|² + Σ_F |V_j ∇W_ij|²), zero if the sum ≤ 1e-5, with
     G_i = Σ_F V_j ∇W_ij + Σ_B V_b ∇W_ib, kept in grad_sum for the Jacobi passes.
-    with_divergence: also div_i of v (velocity_divergence's bits) from the same pair loops."""
+    with_divergence: also div_i of v (velocity_divergence's bits) from the same pair loops.
+    As in every pass here, a pair term multiplies its scalars first and then the offset:
+    V_j ∇W_ij = (V_j f_k) x_ij (∇W_ij = f_k x_ij, NeighborList)."""
     ff_f, ff_xq, ff_xs, ff_periodic, ff_period, ff_wrap = ff_grad
     fb_f, fb_xq, fb_xs, fb_periodic, fb_period, fb_wrap = fb_grad
     for i in prange(n):
@@ -40,27 +43,26 @@ def compute_factors(n, vol, ff_start, ff_index, ff_grad, fb_start, fb_index, fb_
         d = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[k]
-            gxk, gyk, gzk = pair_gradient(ff_f, ff_xq, ff_xs, i, j, k, ff_wrap,
-                                          ff_periodic, ff_period)
-            ax = vol * gxk
-            ay = vol * gyk
-            az = vol * gzk
+            dx, dy, dz = pair_offset(ff_xq, i, ff_xs, j, ff_wrap, ff_periodic, ff_period)
+            c = vol * ff_f[k]
+            ax = c * dx
+            ay = c * dy
+            az = c * dz
             gx += ax
             gy += ay
             gz += az
             sq += ax * ax + ay * ay + az * az
             if with_divergence:
-                d += pair_divergence(vol, v, i, v, j, gxk, gyk, gzk)
+                d += pair_divergence(c, v, i, v, j, dx, dy, dz)
         for k in range(fb_start[i], fb_start[i + 1]):
             b = fb_index[k]
-            vb = fb_vol[k]
-            gxk, gyk, gzk = pair_gradient(fb_f, fb_xq, fb_xs, i, b, k, fb_wrap,
-                                          fb_periodic, fb_period)
-            gx += vb * gxk
-            gy += vb * gyk
-            gz += vb * gzk
+            dx, dy, dz = pair_offset(fb_xq, i, fb_xs, b, fb_wrap, fb_periodic, fb_period)
+            c = fb_vol[k] * fb_f[k]
+            gx += c * dx
+            gy += c * dy
+            gz += c * dz
             if with_divergence:
-                d += pair_divergence(vb, v, i, v_b, b, gxk, gyk, gzk)
+                d += pair_divergence(c, v, i, v_b, b, dx, dy, dz)
         s = gx * gx + gy * gy + gz * gz + sq
         factor[i] = 1.0 / s if s > 1e-5 else 0.0
         grad_sum[i, 0] = gx
@@ -78,9 +80,8 @@ def fluid_divergence(n, vol, v, ff_start, ff_index, ff_grad, div):
         s = 0.0
         for k in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[k]
-            gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, k, ff_wrap,
-                                       ff_periodic, ff_period)
-            s += pair_divergence(vol, v, i, v, j, gx, gy, gz)
+            dx, dy, dz = pair_offset(ff_xq, i, ff_xs, j, ff_wrap, ff_periodic, ff_period)
+            s += pair_divergence(vol * ff_f[k], v, i, v, j, dx, dy, dz)
         div[i] = s
 
 
@@ -92,9 +93,8 @@ def add_wall_divergence(n, v, fb_start, fb_index, fb_grad, fb_vol, v_b, div):
         s = div[i]
         for k in range(fb_start[i], fb_start[i + 1]):
             b = fb_index[k]
-            gx, gy, gz = pair_gradient(fb_f, fb_xq, fb_xs, i, b, k, fb_wrap,
-                                       fb_periodic, fb_period)
-            s += pair_divergence(fb_vol[k], v, i, v_b, b, gx, gy, gz)
+            dx, dy, dz = pair_offset(fb_xq, i, fb_xs, b, fb_wrap, fb_periodic, fb_period)
+            s += pair_divergence(fb_vol[k] * fb_f[k], v, i, v_b, b, dx, dy, dz)
         div[i] = s
 
 
@@ -160,12 +160,11 @@ def pressure_velocity(n, vol, k, ff_start, ff_index, ff_grad, grad_sum, dv):
         az = 0.0
         for m in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[m]
-            kj = k[j]
-            gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, m, ff_wrap,
-                                       ff_periodic, ff_period)
-            ax += kj * gx
-            ay += kj * gy
-            az += kj * gz
+            dx, dy, dz = pair_offset(ff_xq, i, ff_xs, j, ff_wrap, ff_periodic, ff_period)
+            c = k[j] * ff_f[m]                 # k_j ∇W_ij = (k_j f_m) x_ij
+            ax += c * dx
+            ay += c * dy
+            az += c * dz
         ki = k[i]
         dv[i, 0] = -(ki * grad_sum[i, 0] + vol * ax)
         dv[i, 1] = -(ki * grad_sum[i, 1] + vol * ay)
@@ -187,9 +186,8 @@ def jacobi_update(n, vol, dv, ff_start, ff_index, ff_grad, grad_sum, source, fac
         nb = 0.0
         for m in range(ff_start[i], ff_start[i + 1]):
             j = ff_index[m]
-            gx, gy, gz = pair_gradient(ff_f, ff_xq, ff_xs, i, j, m, ff_wrap,
-                                       ff_periodic, ff_period)
-            nb += dv[j, 0] * gx + dv[j, 1] * gy + dv[j, 2] * gz
+            dx, dy, dz = pair_offset(ff_xq, i, ff_xs, j, ff_wrap, ff_periodic, ff_period)
+            nb += ff_f[m] * (dv[j, 0] * dx + dv[j, 1] * dy + dv[j, 2] * dz)   # dv_j·∇W_ij
         error[i] = nb                      # Σ_F dv_j·∇W_ij until the update below
     for i in prange(n):
         ak = dv[i, 0] * grad_sum[i, 0] + dv[i, 1] * grad_sum[i, 1] + dv[i, 2] * grad_sum[i, 2] \

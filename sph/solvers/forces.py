@@ -36,11 +36,10 @@ def add_viscosity(n, x, v, vol, nu, support, ff_start, ff_index, ff_grad, period
             j = ff_index[k]
             dx, dy, dz = pair_offset(x, i, x, j, wrap, periodic, period)
             vx = (v[i, 0] - v[j, 0]) * dx + (v[i, 1] - v[j, 1]) * dy + (v[i, 2] - v[j, 2]) * dz
-            s = vol[j] * vx / (dx * dx + dy * dy + dz * dz + eps)
-            fk = ff_f[k]
-            ax += s * (fk * dx)
-            ay += s * (fk * dy)
-            az += s * (fk * dz)
+            s = vol[j] * vx / (dx * dx + dy * dy + dz * dz + eps) * ff_f[k]   # ∇W = f_k x_ij
+            ax += s * dx
+            ay += s * dy
+            az += s * dz
         a[i, 0] += c * ax
         a[i, 1] += c * ay
         a[i, 2] += c * az
