@@ -70,7 +70,7 @@ MUTATIONS = [
      "density sum without its boundary term",
      "tests/test_solvers.py::test_density_and_factor_are_the_pairwise_sums"),
     ("factor_fluid_only", "sph/solvers/dfsph.py",
-     "            vb = fb_vol[k]\n", "            vb = 0.0 * fb_vol[k]\n", 1,
+     "            c = fb_vol[k] * fb_f[k]\n", "            c = 0.0 * fb_vol[k] * fb_f[k]\n", 1,
      "DFSPH factor (and G_i) from fluid-only sums",
      "tests/test_solvers.py::test_density_and_factor_are_the_pairwise_sums"),
     ("vc_sign", "sph/turbulence/velocity_correction.py",
