@@ -13,7 +13,7 @@ import json
 import numpy as np
 
 from .outputs import atomic_write_bytes, engine_hash
-from .schema import ConfigError
+from .schema import ConfigError, one_line, shown
 
 FORMAT = 1
 NAME = "checkpoint.npz"
@@ -54,18 +54,20 @@ def load(path, scene):
         with np.load(path) as z:
             arrays = {k: z[k] for k in z.files}
     except (OSError, ValueError) as e:
-        raise ConfigError(f"--resume: cannot read checkpoint {path}: {e}") from None
+        raise ConfigError(f"--resume: cannot read checkpoint {shown(str(path))}: "
+                          f"{one_line(e)}") from None
     meta = json.loads(arrays.pop("meta").tobytes().decode())
     if meta.get("format") != FORMAT:
-        raise ConfigError(f"--resume: checkpoint {path} has format {meta.get('format')}; "
+        raise ConfigError(f"--resume: checkpoint {shown(str(path))} has format "
+                          f"{meta.get('format')}; "
                           f"this engine reads format {FORMAT}")
     if meta.get("engine") != engine_hash():
-        raise ConfigError(f"--resume: checkpoint {path} was made by other engine sources "
-                          f"({meta.get('engine')}, now {engine_hash()}); delete it or run "
+        raise ConfigError(f"--resume: checkpoint {shown(str(path))} was made by other engine "
+                          f"sources ({meta.get('engine')}, now {engine_hash()}); delete it or run "
                           f"without --resume")
     if meta["scene"] != scene_fingerprint(scene):
-        raise ConfigError(f"--resume: checkpoint {path} was made with another scene config "
-                          f"(method {meta['method']}); delete it or run without --resume")
+        raise ConfigError(f"--resume: checkpoint {shown(str(path))} was made with another scene "
+                          f"config (method {meta['method']}); delete it or run without --resume")
     return meta, arrays
 
 

@@ -5,7 +5,7 @@ from pathlib import Path
 
 from . import __version__, turbulence
 from .runner import DEFAULT_CHECKPOINT_MINUTES
-from .schema import ConfigError, describe
+from .schema import ConfigError, describe, one_line, shown
 
 EPILOG = """\
 Scene keys (override any with --set dotted.key=value; values are parsed as YAML):
@@ -25,7 +25,7 @@ class _Parser(argparse.ArgumentParser):
     """Usage errors as one line (exit 2), like every other bad input."""
 
     def error(self, message):
-        self.exit(2, f"error: {message} (see {self.prog} --help)\n")
+        self.exit(2, f"error: {one_line(message)} (see {self.prog} --help)\n")
 
 
 def _parser():
@@ -99,7 +99,7 @@ def run_command(args, argv):
     scene = load_scene(args.scene, overrides, method=args.method)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out: {out} exists and is not a directory")
+        raise ConfigError(f"--out: {shown(str(out))} exists and is not a directory")
     if not args.checkpoint_every >= 0:
         raise ConfigError(f"--checkpoint-every: invalid value {args.checkpoint_every}; "
                           "allowed: minutes ≥ 0")

@@ -10,7 +10,45 @@ import re
 
 
 class ConfigError(ValueError):
-    """Bad input: the message names the key, the value and what is allowed."""
+    """Bad input: the message names the key, the value and what is allowed, on one line."""
+
+
+SHOWN_MAX = 200         # characters of a quoted input kept in a message (a path fits)
+_PLAIN_KEY = re.compile(r"[A-Za-z0-9_+=,/-]+")     # also a run's path (a=1,b=2/...)
+_PLAIN_DOTTED = re.compile(r"[A-Za-z0-9_+-]+(\.[A-Za-z0-9_+-]+)*")
+
+
+def shown(value):
+    """User input as a message quotes it: its repr (a newline, tab or NUL escaped, so the
+    message stays one line), cut after SHOWN_MAX characters with the full length given."""
+    text = repr(value)
+    if len(text) <= SHOWN_MAX:
+        return text
+    size = len(value) if isinstance(value, str) else len(text)
+    return f"{text[:SHOWN_MAX]}... ({size} characters)"
+
+
+def key_name(key):
+    """A key as a message names it: bare when it is plain text (letters, digits, _ + -),
+    else shown() (quoted and escaped), so that no key can break or fake a message."""
+    plain = isinstance(key, str) and len(key) <= SHOWN_MAX and _PLAIN_KEY.fullmatch(key)
+    return key if plain else shown(key)
+
+
+def dotted_name(dotted):
+    """A dotted key (`solver.density_tolerance`) as a message names it (see key_name)."""
+    plain = isinstance(dotted, str) and len(dotted) <= SHOWN_MAX and _PLAIN_DOTTED.fullmatch(dotted)
+    return dotted if plain else shown(dotted)
+
+
+def join_key(path, key):
+    """The dotted path of key inside the table at path, as a message names it."""
+    return f"{path}.{key_name(key)}" if path else key_name(key)
+
+
+def one_line(text):
+    """A message we did not build (argparse's) with every unprintable character escaped."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
 
 
 def _finite_tree(value):
@@ -59,7 +97,7 @@ class Key:
         return f"{kind} in {left}{lo}, {hi}{right}" + (f" {self.unit}" if self.unit else "")
 
     def check(self, path, value):
-        bad = ConfigError(f"{path}: invalid value {value!r}; allowed: {self.allowed()}")
+        bad = ConfigError(f"{path}: invalid value {shown(value)}; allowed: {self.allowed()}")
         k = self.kind
         if k == "any":
             if not _finite_tree(value):
@@ -83,16 +121,16 @@ class Key:
             return value
         if k in ("vec3", "bools3"):
             if not isinstance(value, (list, tuple)) or len(value) != 3:
-                raise ConfigError(f"{path}: invalid value {value!r}; allowed: a list of 3 "
+                raise ConfigError(f"{path}: invalid value {shown(value)}; allowed: a list of 3 "
                                   + ("booleans" if k == "bools3" else "numbers"))
             if k == "bools3":
                 if not all(isinstance(v, bool) for v in value):
-                    raise ConfigError(f"{path}: invalid value {value!r}; allowed: 3 booleans")
+                    raise ConfigError(f"{path}: invalid value {shown(value)}; allowed: 3 booleans")
                 return [bool(v) for v in value]
             out = []
             for v in value:
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                    raise ConfigError(f"{path}: invalid value {value!r}; allowed: 3 finite numbers")
+                    raise ConfigError(f"{path}: invalid value {shown(value)}; allowed: 3 finite numbers")
                 out.append(float(v))
             return out
         if k == "int":
@@ -155,14 +193,14 @@ def _check(spec, value, where):
         return validate(spec, value, where)
     if isinstance(spec, ListOf):
         if not isinstance(value, list):
-            raise ConfigError(f"{where}: expected a list, got {value!r}")
+            raise ConfigError(f"{where}: expected a list, got {shown(value)}")
         out = []
         for n, item in enumerate(value):
             ipath = f"{where}.{n}"
             kind = item.get("type") if isinstance(item, dict) else None
             if not isinstance(kind, str) or kind not in spec.variants:
                 got = item.get("type") if isinstance(item, dict) else item
-                raise ConfigError(f"{ipath}.type: invalid value {got!r}; allowed: one of "
+                raise ConfigError(f"{ipath}.type: invalid value {shown(got)}; allowed: one of "
                                   + ", ".join(spec.variants))
             variant = dict(spec.variants[item["type"]])
             variant["type"] = Key("str", item["type"])
@@ -171,23 +209,23 @@ def _check(spec, value, where):
     if isinstance(spec, Items):
         if not isinstance(value, list) or len(value) < spec.min_items or (
                 spec.max_items is not None and len(value) > spec.max_items):
-            raise ConfigError(f"{where}: invalid value {value!r}; allowed: {spec.allowed()}")
+            raise ConfigError(f"{where}: invalid value {shown(value)}; allowed: {spec.allowed()}")
         return [_check(spec.item, v, f"{where}.{n}") for n, v in enumerate(value)]
     if isinstance(spec, MapOf):
         if value is None:
             value = {}
         if not isinstance(value, dict):
-            raise ConfigError(f"{where}: expected a table of keys, got {value!r}")
+            raise ConfigError(f"{where}: expected a table of keys, got {shown(value)}")
         out = {}
         for k, v in value.items():
             if not isinstance(k, str) or not re.fullmatch(spec.key_pattern, k):
                 raise ConfigError(
-                    f"{where}: invalid key {k!r}; allowed: {spec.key_doc} (text) matching "
+                    f"{where}: invalid key {shown(k)}; allowed: {spec.key_doc} (text) matching "
                     f"{spec.key_pattern}" + ("" if isinstance(k, str) else
                                              " (YAML reads 0:, 1.5: or true: as a number or boolean)"))
             out[k] = _check(spec.value, v, f"{where}.{k}")
         if len(out) < spec.min_keys:
-            raise ConfigError(f"{where}: invalid value {value!r}; allowed: at least "
+            raise ConfigError(f"{where}: invalid value {shown(value)}; allowed: at least "
                               f"{spec.min_keys} key(s)")
         return out
     if value is None and spec.default is None and not spec.required:
@@ -200,10 +238,10 @@ def validate(schema, data, path=""):
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise ConfigError(f"{path or 'scene'}: expected a table of keys, got {data!r}")
+        raise ConfigError(f"{path or 'scene'}: expected a table of keys, got {shown(data)}")
     for key in data:
         if key not in schema:
-            where = f"{path}.{key}" if path else str(key)
+            where = join_key(path, key)
             raise ConfigError(f"{where}: unknown key; allowed keys here: {', '.join(sorted(schema))}")
     out = {}
     for key, spec in schema.items():
@@ -226,7 +264,7 @@ def validate(schema, data, path=""):
 def set_dotted(tree, dotted, value):
     """Set tree[a][b][...] = value for 'a.b...' (integers index lists)."""
     if not isinstance(dotted, str):
-        raise ConfigError(f"{dotted!r}: invalid key; allowed: a dotted key name (str)")
+        raise ConfigError(f"{shown(dotted)}: invalid key; allowed: a dotted key name (str)")
     parts = dotted.split(".")
     node = tree
     for n, part in enumerate(parts):
@@ -236,7 +274,7 @@ def set_dotted(tree, dotted, value):
                 idx = int(part)
                 node[idx]
             except (ValueError, IndexError):
-                raise ConfigError(f"{dotted}: no list item {part!r}") from None
+                raise ConfigError(f"{dotted_name(dotted)}: no list item {shown(part)}") from None
             if last:
                 node[idx] = value
             else:
@@ -249,7 +287,8 @@ def set_dotted(tree, dotted, value):
                     node[part] = {}
                 node = node[part]
         else:
-            raise ConfigError(f"{dotted}: {'.'.join(parts[:n])} is not a table")
+            raise ConfigError(f"{dotted_name(dotted)}: {dotted_name('.'.join(parts[:n]))} is not a "
+                              "table")
 
 
 def describe(schema, path=""):

@@ -7,17 +7,17 @@ from hypothesis import settings
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# Property-based tests: reproducible in CI (the same examples on every run, no example
-# database), exploring new random examples locally (`dev`); `HYPOTHESIS_PROFILE=explore`
-# runs 20x more for a hunt. Every failure found so far is kept in its test as an @example,
-# so CI covers it too.
-settings.register_profile("ci", max_examples=250, derandomize=True, database=None,
+# Property-based tests run the same fixed examples on every machine, with or without CI=true
+# (derandomized, no example database): a newcomer's `pytest` and CI's are one run.
+# Exploring is opt-in: `HYPOTHESIS_PROFILE=explore python -m pytest tests/test_schema.py
+# tests/test_study_config.py` draws 5,000 new examples per property test and saves what fails
+# in .hypothesis/ (read by explore runs only); every failure found is then kept in its test
+# as an @example, so the fixed run covers it too.
+settings.register_profile("fixed", max_examples=250, derandomize=True, database=None,
                           print_blob=True)
-settings.register_profile("dev", max_examples=250, print_blob=True)
 settings.register_profile("explore", max_examples=5000, print_blob=True)
-settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE",
-                                     "ci" if os.environ.get("CI", "").lower() in ("1", "true")
-                                     else "dev"))
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fixed"))
+
 
 # A guard against a hung subprocess, never a bound on speed: far above what any test's
 # subprocess takes on the slowest machine it ran on (the tiny study from a cold Numba cache,

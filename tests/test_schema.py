@@ -2,7 +2,7 @@
 import copy
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from sph.schema import ConfigError
@@ -16,20 +16,27 @@ KEYS = ["particle_radius", "end_time", "output_interval", "viscosity", "cfl_fact
         "fluid_blocks", "fluid_blocks.0.min", "fluid_blocks.0.type", "boundaries.0.type",
         "boundaries", "periodic.axes", "scale", "frames.fps", "emitter.speed", "no_such_key",
         "solver.no_such_key", "emitter.enabled", "removal_box"]
+# text that must come back escaped in a message (tests/test_messages.py checks each site)
+HOSTILE = ["\n", "a\tb", "x\x00", "\u2028", "k" * 10_000, "Ωmega_é→"]
+keys = st.one_of(st.sampled_from(KEYS), st.sampled_from(HOSTILE), st.text(min_size=1, max_size=6),
+                 st.builds(lambda k, t: f"{k}.{t}", st.sampled_from(KEYS), st.sampled_from(HOSTILE)))
 values = st.one_of(st.none(), st.booleans(), st.integers(-10, 10),
                    st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=8),
+                   st.sampled_from(HOSTILE),
                    st.lists(st.floats(-5, 5), max_size=4), st.dictionaries(st.text(max_size=4),
                                                                           st.integers(), max_size=2))
 
 
 @settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.lists(st.tuples(st.sampled_from(KEYS), values), min_size=1, max_size=3))
+@given(st.lists(st.tuples(keys, values), min_size=1, max_size=3))
+@example([("\n", 1.0)])                                         # a raw newline in the message
+@example([("solver.k" + "k" * 9_999, 1.0)])                      # a 10,000-character key
 def test_random_overrides_validate_or_raise_config_error(overrides):
     try:
         scene = load_scene(copy.deepcopy(BASE), overrides)
     except ConfigError as e:
         msg = str(e)
-        assert msg and "\n" not in msg
+        assert msg.strip() and len(msg.splitlines()) == 1 and msg.isprintable(), repr(msg)
         return
     assert scene["particle_radius"] > 0 and scene["end_time"] > 0   # accepted means valid
 

@@ -42,17 +42,19 @@ TABLES = [()] + [p for p in PATHS if isinstance(functools.reduce(lambda n, k: n[
 LISTS = [p for p in PATHS if isinstance(functools.reduce(lambda n, k: n[k], p, BASE), list)]
 assert len(ALPHA) == 4 and len(NU_T) == 4   # the list and its 3 entries, each
 
+# text that must come back escaped in a message (tests/test_messages.py checks each site)
+HOSTILE = ["\n", "a\tb", "x\x00", "\u2028", "k" * 10_000, "Ωmega_é→"]
 values = st.one_of(
     st.none(), st.booleans(), st.integers(-5, 5), st.integers(-2**70, 2**70),
     st.sampled_from([1.5, -0.1, -1.0, 0.0, 1.0, 1e400, -1e400, float("nan"), 1e-300, 2.0]),
     st.floats(allow_nan=True, allow_infinity=True),
-    st.text(max_size=8), st.sampled_from(["ci", "paper", "dam_break", "vc", "mp", "none", "skip",
+    st.text(max_size=8), st.sampled_from(HOSTILE), st.sampled_from(["ci", "paper", "dam_break", "vc", "mp", "none", "skip",
                                           "literal", "free_vortex", "a b", "x/y"]),
     st.lists(st.floats(-2, 2), max_size=3), st.just([]), st.just({}),
     st.dictionaries(st.one_of(st.text(max_size=4), st.integers(0, 3)), st.integers(-1, 3),
                     max_size=2))
 unknown_key = st.one_of(st.sampled_from(["bogus", "Threads", "end_tme", "relax_factor", "0"]),
-                        st.text(min_size=1, max_size=6), st.integers(0, 3))
+                        st.text(min_size=1, max_size=6), st.integers(0, 3), st.sampled_from(HOSTILE))
 mutation = st.one_of(
     st.tuples(st.just("set"), st.sampled_from(PATHS), values),
     st.tuples(st.just("set"), st.sampled_from(ALPHA + NU_T), values),   # the grids, weighted up
@@ -123,6 +125,8 @@ def test_default_config_is_valid():
 @example([("add", ("checks", "identity", "overrides"), (True, 0.0))])
 @example([("add", ("figures", "compare", "micropolar"), (3, 0.2))])
 @example([("set", ("checks", "identity", "scene"), "x/y")])
+@example([("add", (), ("\n", 0))])                                # a raw newline in the message
+@example([("set", ("scenes", 0, "name"), "k" * 10_000)])         # OSError: file name too long
 def test_random_config_mutations_validate_or_raise_config_error(mutations):
     cfg = copy.deepcopy(BASE)
     for op, path, arg in mutations:
@@ -131,7 +135,7 @@ def test_random_config_mutations_validate_or_raise_config_error(mutations):
         plan = validate_config(cfg)
     except ConfigError as e:
         msg = str(e)
-        assert msg.strip() and "\n" not in msg
+        assert msg.strip() and len(msg.splitlines()) == 1 and msg.isprintable(), repr(msg)
         event("rejected: " + msg.split(":")[0].split(" ")[0])
         return
     event("accepted")
@@ -175,4 +179,4 @@ def test_message_names_the_key(mutate, needle):
     mutate(cfg)
     with pytest.raises(ConfigError) as e:
         validate_config(cfg)
-    assert needle in str(e.value) and "\n" not in str(e.value)
+    assert needle in str(e.value) and len(str(e.value).splitlines()) == 1

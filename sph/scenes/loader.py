@@ -8,7 +8,7 @@ from pathlib import Path
 
 import yaml
 
-from ..schema import ConfigError, set_dotted, validate
+from ..schema import ConfigError, join_key, key_name, set_dotted, shown, validate
 from .. import turbulence
 from .schema import scene_schema
 
@@ -28,12 +28,20 @@ def list_scenes():
     return sorted(p.stem for p in SCENES_DIR.glob("*.yaml"))
 
 
+def _is_file(path):
+    """Path.is_file, False for a name the system cannot hold (too long, a NUL in it)."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False
+
+
 def _read(name):
     path = Path(name)
-    if not (path.suffix in (".yaml", ".yml") and path.is_file()):
+    if not (path.suffix in (".yaml", ".yml") and _is_file(path)):
         path = SCENES_DIR / f"{name}.yaml"
-    if not path.is_file():
-        raise ConfigError(f"scene: unknown scene {name!r}; available: {', '.join(list_scenes())}")
+    if not _is_file(path):
+        raise ConfigError(f"scene: unknown scene {shown(str(name))}; available: {', '.join(list_scenes())}")
     stat = path.stat()
     return copy.deepcopy(_parse(str(path.resolve()), stat.st_mtime_ns, stat.st_size))
 
@@ -45,20 +53,20 @@ def _parse(path, mtime_ns, size):
     try:
         data = yaml.safe_load(Path(path).read_text())
     except yaml.YAMLError as e:
-        raise ConfigError(f"scene {path}: not valid YAML ({e.__class__.__name__})") from None
+        raise ConfigError(f"scene {shown(path)}: not valid YAML ({e.__class__.__name__})") from None
     if not isinstance(data, dict):
-        raise ConfigError(f"scene {path}: expected a table of keys")
+        raise ConfigError(f"scene {shown(path)}: expected a table of keys")
     return data
 
 
 def parse_override(text):
     """'a.b=value' -> ('a.b', YAML-parsed value)."""
     if "=" not in text:
-        raise ConfigError(f"--set {text!r}: expected key=value")
+        raise ConfigError(f"--set {shown(text)}: expected key=value")
     key, raw = text.split("=", 1)
     key = key.strip()
     if not key:
-        raise ConfigError(f"--set {text!r}: empty key")
+        raise ConfigError(f"--set {shown(text)}: empty key")
     try:
         value = yaml.safe_load(raw)
     except yaml.YAMLError:
@@ -80,15 +88,15 @@ def load_scene(name, overrides=(), method=None):
     if not isinstance(scales, dict):
         raise ConfigError("scales: expected a table of presets")
     if not isinstance(scale, str):
-        raise ConfigError(f"scale: invalid value {scale!r}; allowed: a preset name (str)")
+        raise ConfigError(f"scale: invalid value {shown(scale)}; allowed: a preset name (str)")
     if scales:
         if scale not in scales:
-            raise ConfigError(f"scale: invalid value {scale!r}; allowed: one of {', '.join(scales)}")
+            raise ConfigError(f"scale: invalid value {shown(scale)}; allowed: one of {', '.join(map(key_name, scales))}")
         _check_presets(raw, scales, scale)
         for key, value in (scales[scale] or {}).items():
             set_dotted(raw, key, copy.deepcopy(value))
     elif scale != "default":
-        raise ConfigError(f"scale: invalid value {scale!r}; this scene has no presets (allowed: default)")
+        raise ConfigError(f"scale: invalid value {shown(scale)}; this scene has no presets (allowed: default)")
     raw["scale"] = scale
     for key, value in overrides:
         set_dotted(raw, key, value)
@@ -112,7 +120,7 @@ def _check_presets(raw, scales, chosen):
         if preset is None:
             continue
         if not isinstance(preset, dict):
-            raise ConfigError(f"scales.{name}: expected a table of dotted keys")
+            raise ConfigError(f"{join_key('scales', name)}: expected a table of dotted keys")
         if name == chosen:
             continue
         trial = copy.deepcopy(raw)
@@ -122,7 +130,7 @@ def _check_presets(raw, scales, chosen):
         try:
             validate(scene_schema(), trial)
         except ConfigError as e:
-            raise ConfigError(f"scales.{name}: {e}") from None
+            raise ConfigError(f"{join_key('scales', name)}: {e}") from None
 
 
 def check_scene(scene):

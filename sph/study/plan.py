@@ -9,7 +9,7 @@ curves to checks/reference/.
 import copy
 from dataclasses import dataclass, field
 
-from ..schema import ConfigError, validate
+from ..schema import ConfigError, key_name, shown, validate
 from .config_schema import CONFIG_SCHEMA
 
 SWEEPS = ("tradeoff", "extremes")       # the two sweeps of issue 17, each small and full
@@ -98,7 +98,7 @@ def make_tag(method, params, extra=()):
     tag = ",".join(items)
     bad = set(tag) & set("/ \t\n\\'\"")
     if bad:
-        raise ConfigError(f"params {params!r}: values may not contain {''.join(sorted(bad))!r}")
+        raise ConfigError(f"params {shown(params)}: values may not contain {shown(''.join(sorted(bad)))}")
     return tag
 
 
@@ -206,7 +206,7 @@ def build_plan(config, check=True):
             if skip_missing or group == "reference":
                 skipped.append({"group": group, "scene": scene, "method": method,
                                 "params": params, "where": where,
-                                "reason": f"method {method!r} is not registered in this build"})
+                                "reason": f"method {shown(method)} is not registered in this build"})
                 return None
             raise ConfigError(f"{where}: {e}") from None
         if canon == "none":
@@ -223,15 +223,15 @@ def build_plan(config, check=True):
     scale = [("scale", config["scale"])]
     for n, sc in enumerate(config["scenes"]):
         ov = scale + _dotted(sc.get("overrides"))
-        add("study", sc["name"], "none", {}, ov, f"scenes.{n} ({sc['name']})")
+        add("study", sc["name"], "none", {}, ov, f"scenes.{n} ({key_name(sc['name'])})")
         for g, entry in enumerate(config["grid"]):
             for combo in _product(entry["params"]):
-                add("study", sc["name"], entry["method"], combo, ov, f"grid.{g} ({entry['method']})")
+                add("study", sc["name"], entry["method"], combo, ov, f"grid.{g} ({key_name(entry['method'])})")
     names = [sc["name"] for sc in config["scenes"]]
     for n, ex in enumerate(config["extra_runs"]):
         where = f"extra_runs.{n}"
         if ex["scene"] not in names:
-            raise ConfigError(f"{where}.scene: {ex['scene']!r} is not one of the study's scenes "
+            raise ConfigError(f"{where}.scene: {shown(ex['scene'])} is not one of the study's scenes "
                               f"({', '.join(names)})")
         sc = config["scenes"][names.index(ex["scene"])]
         add("study", ex["scene"], ex["method"], ex.get("params", {}),
@@ -255,7 +255,7 @@ def build_plan(config, check=True):
         ov = [("scale", ref["scale"])] + _dotted(sc.get("overrides"))
         for m in ref["methods"]:
             add("reference", sc["name"], m["method"], m.get("params", {}), ov,
-                f"references.scenes.{n} ({sc['name']})")
+                f"references.scenes.{n} ({key_name(sc['name'])})")
 
     for sweep in SWEEPS:
         for variant in VARIANTS:
@@ -294,9 +294,9 @@ def _sweep_runs(cfg, group, add, check):
         return
     ids = [entry_id(sc) for sc in cfg["scenes"]]
     for n, sc in enumerate(cfg["scenes"]):
-        where = f"{group.replace('_', '.')}.scenes.{n} ({sc['name']})"
+        where = f"{group.replace('_', '.')}.scenes.{n} ({key_name(sc['name'])})"
         if ids[n] in ids[:n]:
-            raise ConfigError(f"{where}.id: {ids[n]!r} also names entry {ids.index(ids[n])}; "
+            raise ConfigError(f"{where}.id: {shown(ids[n])} also names entry {ids.index(ids[n])}; "
                               f"allowed: a distinct id per entry (two entries of one scene "
                               f"need ids)")
         settings = sweep_settings(sweep_axes(cfg, sc), cfg["design"])
@@ -329,7 +329,7 @@ def _check_run(run, where):
     try:
         load_scene(run.scene, run.scene_overrides(), method=run.method)
     except ConfigError as e:
-        raise ConfigError(f"{where}: run {run.path}: {e}") from None
+        raise ConfigError(f"{where}: run {key_name(run.path)}: {e}") from None
 
 
 def _check_figures(plan):
@@ -338,7 +338,7 @@ def _check_figures(plan):
     for key in ("tunnel_scene", "blocks_scene"):
         scene = cfg["figures"][key]
         if scene not in names:
-            raise ConfigError(f"figures.{key}: {scene!r} is not one of the study's scenes "
+            raise ConfigError(f"figures.{key}: {shown(scene)} is not one of the study's scenes "
                               f"({', '.join(names)})")
     from .. import turbulence
     for method in cfg["figures"]["compare"]:

@@ -8,7 +8,7 @@ Methods outside the package: the modules named in the environment variable SPH_P
 import importlib
 import os
 
-from ..schema import ConfigError, Key
+from ..schema import ConfigError, Key, shown
 from . import micropolar, none, velocity_correction
 
 METHODS = [
@@ -43,7 +43,7 @@ def canonical(name):
     name = ALIASES.get(name, name)
     if name not in REGISTRY:
         allowed = sorted(REGISTRY) + sorted(ALIASES)
-        raise ConfigError(f"turbulence.method: unknown method {name!r}; allowed: {', '.join(allowed)}")
+        raise ConfigError(f"turbulence.method: unknown method {shown(name)}; allowed: {', '.join(allowed)}")
     return name
 
 
