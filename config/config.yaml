@@ -1,4 +1,4 @@
-# The default study (issue 5): the paper's two scenes at `default` scale, SSPH (`none`),
+# The default study: the paper's two scenes at `default` scale, SSPH (`none`),
 # velocity correction (VC) and micropolar (MP) on the paper's parameter grid.
 #   snakemake --cores 2                      -> results/report/index.html
 #   snakemake --cores 2 --configfile config/paper.yaml   (the paper's scale)
@@ -84,8 +84,9 @@ claims:                   # thresholds that turn the numbers into hold / does no
   equilibrium_slope: -0.1 #          and d(ln E_kin)/dt over the late window >= -0.1 1/s
   negligible_cost: 0.1    # claim 6: VC's extra time per fluid-particle step <= 10 % of SSPH's
 
-# The user's two questions (issue 17). Each sweep runs every scene entry × method × axis
-# setting; `small` is part of the default study (its report's "Speed and accuracy" and
+# A user's two questions: what accuracy does each setting buy for its cost (tradeoff),
+# and where does each method stop being stable (extremes)? Each sweep runs every scene
+# entry × method × axis setting; `small` is part of the default study (its report's "Speed and accuracy" and
 # "Stability" sections), `full` is its own target with its own page (results/report/):
 #   snakemake --cores 2 tradeoff      snakemake --cores 2 extremes
 # Axes are dotted scene keys -> values; one_at_a_time varies one axis at a time around the

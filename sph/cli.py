@@ -17,7 +17,9 @@ Exit status: 0 on a finished run (including one recorded as diverged in run.json
 writing DIR/checkpoint.npz (continue with --resume).
 Outputs: DIR/energy.csv (one row per output_interval; bitwise identical across thread
 counts), DIR/timing.csv (wall time per row), DIR/run.json (resolved scene, versions,
-git commit, status, steps, throughput, per-phase seconds).
+git commit, status, steps, throughput, per-phase seconds), DIR/frames/ (particle frames
+as .vtp files for ParaView or pyvista, every 1/frames.fps s, indexed with their times
+by frames.json; only when frames.fps > 0).
 """
 
 

@@ -22,7 +22,8 @@ iteration count or the number of steps (the end times avoid step boundaries for 
 a 1e-9 viscosity change that added a step to the hydrostatic run moved its output times and
 failed, as it should), and changes that have no effect on these short runs (a doubled density
 tolerance left taylor_green unchanged: its density solve stays at the minimum iterations).
-Measured by rerunning each reference with `--set` perturbations; see the issue-5 notes.
+Measured by rerunning each reference with the `--set` perturbations above (`python -m sph run
+SCENE --set viscosity=...`) and comparing with sph.study.references.deviation.
 """
 import json
 import math

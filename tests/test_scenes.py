@@ -1,4 +1,4 @@
-"""The paper's scenes (issue 4): emitter, outflow bookkeeping, kinematic blocks, no penetration."""
+"""The paper's scenes: emitter, outflow bookkeeping, kinematic blocks, no penetration."""
 import json
 import math
 

@@ -1,4 +1,4 @@
-"""Validation scenes with known answers (issue 2): hydrostatic column, dam break, Taylor–Green."""
+"""Validation scenes with known answers: hydrostatic column, dam break, Taylor–Green."""
 import math
 
 import numpy as np

@@ -1,4 +1,5 @@
-# The benchmark dam break of shared/BENCHMARK.md: a 1 m cube of water released in a closed
+# The benchmark dam break (the scene SPH codes publish speed figures on, SPlisHSPlasH's
+# among them; benchmarks/dam_break.py, benchmarks/reference.py): a 1 m cube of water released in a closed
 # 4 m × 3 m × 1.5 m tank. The `benchmark` scale is the compared scene (r = 0.0106 m, ~97k
 # fluid particles); the other scales only change the particle radius.
 name: dam_break

@@ -163,11 +163,11 @@ CONFIG_SCHEMA = {
         "negligible_cost": Key("float", 0.1, "claim 6: VC's extra time per fluid-particle "
                                "step, as a fraction of SSPH's", lo=0, lo_open=True),
     },
-    "tradeoff": {          # accuracy against cost on scenes with a known answer (issue 17)
+    "tradeoff": {          # accuracy against cost on scenes with a known answer
         "small": sweep("the trade-off sweep inside the default study"),
         "full": sweep("the trade-off sweep of `snakemake --cores 2 tradeoff`"),
     },
-    "extremes": {          # where each method stops being stable (issue 17)
+    "extremes": {          # where each method stops being stable
         "small": sweep("the stability sweep inside the default study"),
         "full": sweep("the stability sweep of `snakemake --cores 2 extremes`"),
     },

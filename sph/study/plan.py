@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from ..schema import ConfigError, key_name, shown, validate
 from .config_schema import CONFIG_SCHEMA
 
-SWEEPS = ("tradeoff", "extremes")       # the two sweeps of issue 17, each small and full
+SWEEPS = ("tradeoff", "extremes")       # accuracy against cost; stability: each small and full
 VARIANTS = ("small", "full")           # small: inside the default study; full: its own target
 GROUP_DIRS = {"study": "runs", "identity": "checks/identity", "radius": "checks/radius",
               "reference": "checks/reference",

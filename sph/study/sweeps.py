@@ -1,4 +1,4 @@
-"""The two sweeps a user asks for (issue 17), as tidy tables and the sentences that answer them.
+"""The two sweeps a user asks for, as tidy tables and the sentences that answer them.
 
 tradeoff: accuracy against a known answer, and what it cost, for every method × parameter ×
           axis setting (particle radius, CFL factor, density tolerance ...). The measures,

@@ -1,4 +1,4 @@
-# The two sweeps of issue 17: accuracy against cost (tradeoff) and where each method stops
+# The two sweeps: accuracy against cost (tradeoff) and where each method stops
 # being stable (extremes). The small variants feed the default report; the full ones are
 # their own targets:  snakemake --cores 2 tradeoff  |  snakemake --cores 2 extremes
 
