@@ -1,6 +1,7 @@
 """Each of the paper's seven claims judged on synthetic tables that must pass and must fail
 (sph/study/claims.py), so that a verdict cannot be stuck at one answer."""
 import copy
+import json
 from pathlib import Path
 
 import numpy as np
@@ -8,7 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from sph.study.claims import FAILS, HOLDS, evaluate
+from sph.study.claims import FAILS, HOLDS, NA, evaluate
 from sph.study.plan import validate_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -27,11 +28,13 @@ def param(run):
 
 
 def tables(plan, results, kinetic=None, enstrophy=None, phases=None, radius_loss=None,
-           identity_differs=()):
+           identity_differs=(), diverged=None):
     """energy/runs tables (and identity energy.csv files) for every planned run.
 
     kinetic(run, t), enstrophy(run, t): the curves; phases(run): the per-phase µs;
-    radius_loss(r): fraction of E_kin a radius run loses by its end."""
+    radius_loss(r): fraction of E_kin a radius run loses by its end; diverged(run): the time
+    a run blows up at (None: it completes), its curves growing ×e every 0.1 s over the last
+    second before, as a runaway run's do up to the speed guard."""
     kinetic = kinetic or (lambda run, t: np.exp(-t))
     enstrophy = enstrophy or (lambda run, t: 1.0 + 0 * t)
     phases = phases or (lambda run: {"phase_turbulence_us": 1.0, "phase_density_solve_us": 9.0})
@@ -44,11 +47,18 @@ def tables(plan, results, kinetic=None, enstrophy=None, phases=None, radius_loss
         df = pd.DataFrame({"path": run.path, "time": T, "kinetic_energy": e,
                            "enstrophy": enstrophy(run, T) * 1000 * 1000.0 * (2 * r) ** 3,
                            "n_fluid": 1000})
+        t_div = diverged(run) if diverged else None
+        if t_div is not None:
+            df = df[df["time"] <= t_div + 1e-9].copy()
+            runaway = np.exp(np.clip(df["time"] - (t_div - 1.0), 0, None) / 0.1)
+            df["kinetic_energy"] *= runaway
+            df["enstrophy"] *= runaway
         energy.append(df)
         ph = phases(run)
         runs.append({"group": run.group, "scene": run.scene, "method": run.method,
-                     "path": run.path, "status": "completed", "particle_radius": r,
-                     "density0": 1000.0, "end_time": 4.0, "end_time_reached": 4.0, **ph})
+                     "path": run.path, "status": "completed" if t_div is None else "diverged",
+                     "particle_radius": r, "density0": 1000.0, "end_time": 4.0,
+                     "end_time_reached": 4.0 if t_div is None else t_div, **ph})
         if run.group == "identity":
             d = Path(results) / run.path
             d.mkdir(parents=True, exist_ok=True)
@@ -122,3 +132,118 @@ def test_claim7_loss_grows_with_radius(plan, tmp_path):
     assert c["verdict"] == HOLDS and "r^2" in c["evidence"], c["evidence"]
     c = verdicts(plan, tmp_path, radius_loss=lambda r: 0.1 - r)[7]
     assert c["verdict"] == FAILS, c["evidence"]
+
+
+# --- runs that blew up are not data ---------------------------------------------------------
+
+def _divergence_at(scene, method, alpha_or_nu, t_div):
+    """diverged(run) for tables(): the one run of scene, method and primary value blows up."""
+    return lambda run: t_div if (run.group == "study" and run.scene == scene
+                                 and run.method == method and param(run) == alpha_or_nu) else None
+
+
+def test_a_diverged_grid_run_never_enters_claim2s_average(plan, tmp_path):
+    """Enstrophy rises with α, but one VC run blows up at 2.5 s: its window mean would be its
+    runaway. Whether that runaway happens to keep the series rising (α = 0.6) or to break it
+    (α = 0.2), VC's part is not measurable, naming the run; MP's part is still judged."""
+    tunnel = plan.config["figures"]["tunnel_scene"]
+    grows = lambda run, t: 1.0 + param(run) + 0 * t
+    for alpha in (0.6, 0.2):
+        c = verdicts(plan, tmp_path / str(alpha), enstrophy=grows, radius_loss=lambda r: r,
+                     diverged=_divergence_at(tunnel, "velocity_correction", alpha, 2.5))[2]
+        for entry in c["readings"]:
+            parts = {p["name"].split(" ")[0]: p for p in entry["parts"]}
+            assert parts["VC"]["verdict"] == NA, parts["VC"]
+            assert f"α={alpha:g}" in parts["VC"]["evidence"].replace(" ", "") and \
+                "diverged at t = 2.5 s" in parts["VC"]["evidence"], parts["VC"]["evidence"]
+            assert parts["MP"]["verdict"] == HOLDS, parts["MP"]
+            assert entry["verdict"] == NA
+
+
+def test_a_diverged_compared_run_leaves_claims_3_to_5_not_measurable(plan, tmp_path):
+    """The compared VC run blows up on both scenes: claim 3's ratio and VC's parts of claims
+    4 and 5 are not measurable (never 'holds' from a runaway mean), MP's are judged."""
+    compare = plan.config["figures"]["compare"]["velocity_correction"]
+    vc_compared = lambda run: 2.5 if (run.group == "study" and run.method == "velocity_correction"
+                                      and all(run.params.get(k) == v for k, v in compare.items())) \
+        else None
+    late_high = lambda run, t: (5.0 if run.method != "none" else 1.0) * np.exp(-0.01 * t)
+    c = verdicts(plan, tmp_path, kinetic=late_high, radius_loss=lambda r: r, diverged=vc_compared)
+    assert c[3]["verdict"] == NA and "diverged" in c[3]["evidence"], c[3]["evidence"]
+    for n in (4, 5):
+        parts = {p["name"].split(" ")[0]: p for p in c[n]["parts"]}
+        assert parts["VC"]["verdict"] == NA and "diverged" in parts["VC"]["evidence"], parts
+        assert parts["MP"]["verdict"] == HOLDS, parts["MP"]
+        assert c[n]["verdict"] == NA
+
+
+def test_a_run_without_rows_in_the_window_is_not_measurable(plan, tmp_path):
+    """A completed run whose enstrophy is NaN over the whole late window (claims 2-3) gives
+    'not measurable', not 'does not hold'."""
+    tunnel = plan.config["figures"]["tunnel_scene"]
+    holed = lambda run, t: np.where((run.scene == tunnel) & (run.method == "micropolar")
+                                    & (t >= 1.0), np.nan, 1.0 + param(run))
+    c = verdicts(plan, tmp_path, enstrophy=holed, radius_loss=lambda r: r)
+    mp = [p for p in c[2]["parts"] if p["name"].startswith("MP")][0]
+    assert mp["verdict"] == NA and "no enstrophy rows" in mp["evidence"], mp
+    assert c[3]["verdict"] == NA, c[3]["evidence"]
+
+
+def test_collect_keeps_a_diverged_run_diverged_all_the_way_to_the_verdict(plan, tmp_path):
+    """Run folders as the engine writes them (run.json, energy.csv) for the tunnel's none
+    and compared MP and VC runs, VC diverged at 1.2 s: collect's runs and energy tables say
+    `diverged` for it and `completed` for the others, and claim 3, judged from the files
+    collect wrote, is not measurable because of that run."""
+    from sph import outputs
+    from sph.study.claims import evaluate_files
+    from sph.study.collect import collect
+    from sph.study.plan import compared_run
+    tunnel = plan.config["figures"]["tunnel_scene"]
+    runs = {m: compared_run(plan, tunnel, m) for m in ("micropolar", "velocity_correction")}
+    runs["none"] = plan.baseline(tunnel)
+    for method, run in runs.items():
+        end = 1.2 if method == "velocity_correction" else 4.0
+        t = T[T <= end + 1e-9]
+        row = {c: 1.0 for c in outputs.ENERGY_COLUMNS}
+        df = pd.DataFrame([{**row, "time": x, "enstrophy": 1000.0 * (1 + x), "n_fluid": 100}
+                           for x in t])
+        d = tmp_path / run.path
+        d.mkdir(parents=True)
+        df[outputs.ENERGY_COLUMNS].to_csv(d / "energy.csv", index=False)
+        meta = {"status": "diverged" if end < 4 else "completed",
+                "reason": "max speed above speed_limit" if end < 4 else "",
+                "end_time_reached": end, "steps": 100, "loop_seconds": 1.0,
+                "fluid_particle_steps_per_second": 1e4,
+                "config": {"particle_radius": 0.05, "density0": 1000.0, "end_time": 4.0},
+                "phase_seconds": {"turbulence": 0.1, "density_solve": 0.5}}
+        (d / "run.json").write_text(json.dumps(meta))
+    tables = tmp_path / "tables"
+    tables.mkdir()
+    collect(plan, tmp_path, tables / "energy.csv", tables / "runs.csv", tables / "surface.csv")
+    status = pd.read_csv(tables / "runs.csv").set_index("path")["status"]
+    energy = pd.read_csv(tables / "energy.csv")
+    for method, run in runs.items():
+        want = "diverged" if method == "velocity_correction" else "completed"
+        assert status[run.path] == want
+        assert set(energy.loc[energy["path"] == run.path, "status"]) == {want}
+    c3 = {c["id"]: c for c in evaluate_files(plan, tables / "energy.csv", tables / "runs.csv",
+                                             tables / "surface.csv", tmp_path)}[3]
+    assert c3["verdict"] == NA and "diverged at t = 1.2 s" in c3["evidence"], c3["evidence"]
+
+
+def test_claim4_needs_more_energy_than_ssph_not_about_as_much(plan, tmp_path):
+    """Claim 4 on the blocks: MP and VC at ×1.05 SSPH's time-mean E_kin, VC peaking at 1.6 s
+    above SSPH's peak, holds; MP at ×0.95 (a 5 % shortfall, inside any loosened margin) does
+    not."""
+    blocks = plan.config["figures"]["blocks_scene"]
+    shape = lambda t: 0.1 + np.exp(-((t - 1.6) / 0.3) ** 2)
+
+    def kinetic(mp_factor):
+        return lambda run, t: shape(t) * (1.0 if run.scene != blocks or run.method == "none"
+                                          else mp_factor if run.method == "micropolar" else 1.05)
+    c = verdicts(plan, tmp_path / "a", kinetic=kinetic(1.05), radius_loss=lambda r: r)[4]
+    assert c["verdict"] == HOLDS, c["evidence"]
+    c = verdicts(plan, tmp_path / "b", kinetic=kinetic(0.95), radius_loss=lambda r: r)[4]
+    mp = [p for p in c["parts"] if p["name"].startswith("MP")][0]
+    assert mp["verdict"] == FAILS and "×0.95" in mp["evidence"], mp
+    assert c["verdict"] == FAILS

@@ -62,6 +62,19 @@ class Data:
             return f" [{run.label} diverged at t = {row.get('end_time_reached', math.nan):.3g} s]"
         return ""
 
+    def unusable(self, runs):
+        """Why these runs cannot enter an average, or '': a run that diverged (its last rows
+        are the blow-up up to the guard, not flow), or one that did not complete."""
+        why = []
+        for run in runs:
+            status = self.status(run)
+            if status == "diverged":
+                row = self.runs[run.path]
+                why.append(f"{run.label} diverged at t = {fmt(row.get('end_time_reached'))} s")
+            elif status != "completed":
+                why.append(f"{run.label} {status}")
+        return "; ".join(why) + (" (a run that blew up is not averaged)" if why else "")
+
 
 def specific_enstrophy(df, row):
     """½⟨|∇×v|²⟩ over the fluid (1/s²): the enstrophy column per unit fluid mass."""
@@ -197,9 +210,18 @@ def claim2(data, cfg):
             parts.append(part(name, NA, f"fewer than two {label_of(method)} runs with "
                                         f"{sym} ≥ 0 finished"))
             continue
+        bad = data.unusable(r for _, r in series)
+        if bad:
+            parts.append(part(name, NA, bad))
+            continue
         m = [_window_metrics(data, r, w) for _, r in series]
         vals = ", ".join(fmt_value(v) for v, _ in series)
         ens = [a for a, _ in m]
+        if not all(math.isfinite(x) for x in ens):
+            parts.append(part(name, NA, f"{sym} = {vals}: no enstrophy rows for t ≥ {w:g}·T in "
+                                        + ", ".join(r.label for (_, r), x in zip(series, ens)
+                                                    if not math.isfinite(x))))
+            continue
         ok_e = monotone(ens)
         ev = f"{sym} = {vals}: ½⟨|∇×v|²⟩ for t ≥ {w:g}·T = " + ", ".join(fmt(x) for x in ens) \
              + " 1/s²"
@@ -226,10 +248,16 @@ def claim3(data, cfg):
     if vc is None or mp is None or data.series(vc) is None or data.series(mp) is None:
         return [part(f"VC vs MP ({scene})", NA, "the compared VC or MP run is missing "
                                                 "(figures.compare)")]
+    bad = data.unusable([vc, mp])
+    if bad:
+        return [part(f"enstrophy {vc.label} / {mp.label}", NA, bad)]
     ev, mv = _window_metrics(data, vc, w), _window_metrics(data, mp, w)
     parts = []
     ratio = ev[0] / mv[0] if mv[0] > 0 else math.nan
-    ok = math.isfinite(ratio) and 1 / x <= ratio <= x
+    if not math.isfinite(ratio):
+        return [part(f"enstrophy {vc.label} / {mp.label}", NA,
+                     f"no positive enstrophy for t ≥ {w:g}·T ({fmt(ev[0])} / {fmt(mv[0])} 1/s²)")]
+    ok = 1 / x <= ratio <= x
     parts.append(part(f"enstrophy {vc.label} / {mp.label}", HOLDS if ok else FAILS,
                       f"{fmt(ev[0])} / {fmt(mv[0])} 1/s² = {fmt(ratio)} (similar: within "
                       f"[{fmt(1 / x)}, {fmt(x)}])" + data.note(vc) + data.note(mp)))
@@ -250,6 +278,8 @@ def claim4(data, cfg):
     mp, vc = (compared_run(data.plan, scene, m) for m in (MP, VC))
     if none is None or data.series(none) is None:
         return [part("energy", NA, f"no finished none run of {scene}")]
+    if data.unusable([none]):
+        return [part("energy", NA, data.unusable([none]))]
     base = data.series(none)
     e0 = float(np.mean(base["kinetic_energy"]))
     parts = []
@@ -257,12 +287,17 @@ def claim4(data, cfg):
         if run is None or data.series(run) is None:
             parts.append(part(f"{short} > SSPH", NA, f"no finished {short} run of {scene}"))
             continue
+        if data.unusable([run]):
+            parts.append(part(f"{run.label} > SSPH", NA, data.unusable([run])))
+            continue
         e = float(np.mean(data.series(run)["kinetic_energy"]))
         parts.append(part(f"{run.label} > SSPH", HOLDS if e > e0 else FAILS,
                           f"time-mean E_kin {fmt(e)} J vs SSPH {fmt(e0)} J "
                           f"(×{fmt(e / e0 if e0 > 0 else math.nan)})" + data.note(run)))
     if vc is None or data.series(vc) is None:
         parts.append(part("VC peak", NA, f"no finished VC run of {scene}"))
+    elif data.unusable([vc]):
+        parts.append(part("VC peak", NA, data.unusable([vc])))
     else:
         df = data.series(vc)
         t, ek = df["time"].to_numpy(), df["kinetic_energy"].to_numpy()
@@ -282,8 +317,8 @@ def claim4(data, cfg):
 def _late(df, frac):
     t, e = df["time"].to_numpy(), df["kinetic_energy"].to_numpy()
     start = t[-1] * (1 - frac)
-    m = t >= start - 1e-12
-    mean = float(np.mean(e[m]))
+    m = (t >= start - 1e-12) & np.isfinite(e)
+    mean = float(np.mean(e[m])) if m.any() else math.nan
     slope = math.nan
     if m.sum() >= 3 and np.all(e[m] > 0):
         slope = float(np.polyfit(t[m], np.log(e[m]), 1)[0])
@@ -297,6 +332,8 @@ def claim5(data, cfg):
     mp, vc = (compared_run(data.plan, scene, m) for m in (MP, VC))
     if none is None or data.series(none) is None:
         return [part("late time", NA, f"no finished none run of {scene}")]
+    if data.unusable([none]):
+        return [part("late time", NA, data.unusable([none]))]
     start, e0, _ = _late(data.series(none), c["late_fraction"])
     if start < c["min_late_start"]:
         return [part("late time", NA, f"the late window starts at {fmt(start)} s, before "
@@ -304,6 +341,8 @@ def claim5(data, cfg):
     parts = []
     if mp is None or data.series(mp) is None:
         parts.append(part("MP equilibrium", NA, "no finished MP run"))
+    elif data.unusable([mp]):
+        parts.append(part(f"{mp.label} equilibrium", NA, data.unusable([mp])))
     else:
         _, em, sm = _late(data.series(mp), c["late_fraction"])
         ok = em >= c["equilibrium_ratio"] * e0 and math.isfinite(sm) and \
@@ -314,6 +353,8 @@ def claim5(data, cfg):
                           f"(needs ≥ {c['equilibrium_slope']:g})" + data.note(mp)))
     if vc is None or data.series(vc) is None:
         parts.append(part("VC decays", NA, "no finished VC run"))
+    elif data.unusable([vc]):
+        parts.append(part(f"{vc.label} decays", NA, data.unusable([vc])))
     else:
         _, ev, sv = _late(data.series(vc), c["late_fraction"])
         ok = ev <= c["rest_ratio"] * e0
