@@ -1,5 +1,6 @@
 #!/usr/bin/env python
-"""Benchmark dam break of shared/BENCHMARK.md: throughput, iterations, memory, phase split.
+"""Benchmark dam break (a 1 m water cube collapsing in a closed 4 m × 3 m × 1.5 m tank, see
+config/scenes/dam_break.yaml): throughput, iterations, memory, phase split.
 
 Each configuration (scale × method × threads) runs in its own fresh child process
 (`python -m sph run dam_break ...`), so every row gets its own peak resident memory: the
@@ -33,12 +34,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sph import turbulence  # noqa: E402
-from sph.outputs import atomic_write_text, git_commit  # noqa: E402
+from sph.outputs import atomic_write_text, results_header  # noqa: E402
 from sph.schema import ConfigError  # noqa: E402
 
 from sph.simulate import PHASES  # noqa: E402
 
-# SPlisHSPlasH 2.16 figures published in shared/BENCHMARK.md (C++, OpenMP, AVX2, float32,
+# SPlisHSPlasH 2.16 figures published with the benchmark scene (C++, OpenMP, AVX2, float32,
 # Akinci boundary particles, this 2-core machine, best undisturbed run of several).
 # NOT measured by this script. Keyed by our scale preset; per thread count.
 REFERENCE = {
@@ -272,7 +273,8 @@ def main(argv=None):
     runs_dir = out / f"{stem}_runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
 
-    started = time.strftime("%Y-%m-%d %H:%M:%S %z")
+    header = results_header("Benchmark dam break",
+                            [__file__] + (argv if argv is not None else sys.argv[1:]))
     load_start = loadavg()
     print(f"load average (1/5/15 min) at start: {load_start}; cores: {os.cpu_count()}", flush=True)
     if not a.no_warmup:
@@ -305,17 +307,14 @@ def main(argv=None):
     print()
     print(plain(head, body))
     if rbody:
-        print("\nSPlisHSPlasH 2.16, published figures from shared/BENCHMARK.md (not measured here):")
+        print("\nSPlisHSPlasH 2.16, figures published with the benchmark scene (not measured here):")
         print(plain(rhead, rbody))
     if cmp_lines:
         print("\n" + "\n".join(cmp_lines))
     print(f"\nload average at start {load_start}, at end {load_end}")
 
-    md = [f"# Benchmark dam break ({started})", "",
-          f"Command: `{' '.join(['python', 'benchmarks/dam_break.py'] + (argv if argv is not None else sys.argv[1:]))}`  ",
-          f"Host: {os.cpu_count()} cores; load average (1/5/15 min) at start {load_start}, "
-          f"at end {load_end}.  ",
-          f"Code: git {git_commit()} (dirty = uncommitted changes in the working tree).  ",
+    md = header + [
+          f"Load average (1/5/15 min) at end: {load_end}.  ",
           "Each row is one fresh `python -m sph run` process; loop s is the stepping loop only; "
           "FPS/s = fluid-particle-steps per second; peak MB = the child's max resident set "
           "(includes the Python interpreter, NumPy and Numba/LLVM); phase shares are % of the "
@@ -324,7 +323,7 @@ def main(argv=None):
           "it was starved by other load).",
           "", "## Measured (this engine)", "", markdown(head, body), ""]
     if rbody:
-        md += ["## Reference: SPlisHSPlasH 2.16 — published figures from shared/BENCHMARK.md, "
+        md += ["## Reference: SPlisHSPlasH 2.16 — figures published with the benchmark scene, "
                "NOT measured by this script", "", markdown(rhead, rbody), ""]
         md += ["- " + n for n in REFERENCE_NOTES] + [""]
     if cmp_lines:

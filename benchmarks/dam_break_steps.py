@@ -2,8 +2,8 @@
 """Why the benchmark dam break takes the steps it takes: the CFL step over time, the fastest
 particle (where, how fast, its neighbour counts) per 0.05 s window, mean solver iterations,
 for our fluid mass (fluid_volume_factor 1) and the reference library's (0.8, its lattice
-starts 20 % under-dense). Compare with SPlisHSPlasH 2.16 (shared figures): 161 steps at 20k,
-247–249 at 97k.
+starts 20 % under-dense). Compare with the SPlisHSPlasH 2.16 figures published with the
+benchmark scene: 161 steps at 20k, 247–249 at 97k.
 
     python benchmarks/dam_break_steps.py [--scale benchmark_20k] [--factors 1.0,0.8] [--threads 2]
 Prints and writes benchmarks/results/dam_break_steps.md.
@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sph.jit import set_threads  # noqa: E402
-from sph.outputs import atomic_write_text  # noqa: E402
+from sph.outputs import atomic_write_text, results_header  # noqa: E402
 from sph.scenes import load_scene  # noqa: E402
 from sph.simulate import Simulation  # noqa: E402
 
@@ -45,7 +45,7 @@ def main():
     ap.add_argument("--threads", type=int, default=None)
     a = ap.parse_args()
     set_threads(a.threads)
-    lines = []
+    lines = results_header("Why the benchmark dam break takes the steps it takes")
     for f in (float(x) for x in a.factors.split(",")):
         r, n = trace(a.scale, f)
         first = len(lines)

@@ -1,4 +1,4 @@
-"""Malformed inputs and what the engine says about them (issue "Runs that survive").
+"""Malformed inputs and what the engine says about them (each refused in one line).
 
 Each scene/CLI case runs through the CLI entry point in process, `sph.cli.main([...])`,
 with stderr captured and `--out` pointing into a fresh temporary directory; a case passes
@@ -27,7 +27,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from sph.outputs import atomic_write_text  # noqa: E402
+from sph.outputs import atomic_write_text, results_header  # noqa: E402
 
 # (label, CLI arguments after `run`; --out DIR is appended)
 CLI_CASES = [
@@ -157,6 +157,8 @@ def main(argv=None):
                    help="also run each config case as `snakemake -n` (a few seconds each)")
     p.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "malformed_inputs.md"))
     a = p.parse_args(argv)
+    header = results_header("Malformed inputs and what the engine says about them",
+                            [__file__] + (argv if argv is not None else sys.argv[1:]))
     rows, failed = [], []
     for label, args in CLI_CASES:
         rc, lines, left = run_cli_case(args)
@@ -179,9 +181,8 @@ def main(argv=None):
             failed.append(label)
         rows.append((f"workflow config: {label}", status + ("" if ok else " ✗"), msg))
         print(f"{label:60s} {status}", file=sys.stderr, flush=True)
-    lines = [
-        "Malformed inputs (`python benchmarks/malformed_inputs.py"
-        + (" --snakemake" if a.snakemake else "") + "`). Scene/CLI rows: `sph.cli.main` in "
+    lines = header + [
+        "Scene/CLI rows: `sph.cli.main` in "
         "process, `--out` in an empty temp dir; each must exit 2 with one line on stderr and "
         "leave the temp dir empty. Workflow-config rows: `sph.study.plan.validate_config` "
         "(what workflows/rules/common.smk runs before any job; snakemake reports it as "

@@ -9,7 +9,8 @@ density solve's pressure pass (`pressure_velocity`, ~40 % of the solver's pair w
 written against alternatives, `--repeats` calls each, alternated, median kept:
 
 - as written: f per pair, ∇W_ij = f·(x_i − x_j) rebuilt from the positions;
-- stored ∇W: three doubles per pair (the layout before issue #16's memory work);
+- stored ∇W: three doubles per pair (the layout before the lists were cut down to one f per
+  pair to save memory);
 - float32 f: half the bytes of f per pair (other bits);
 - reassociated: the engine's loop compiled with fastmath reassoc, free to vectorise (other
   bits).
@@ -37,7 +38,7 @@ import sph.neighbors as nb  # noqa: E402
 import sph.simulate as sim_mod  # noqa: E402
 import sph.solvers.dfsph as dfsph  # noqa: E402
 from sph.jit import pnjit, prange, set_threads  # noqa: E402
-from sph.outputs import atomic_write_json, atomic_write_text, git_commit  # noqa: E402
+from sph.outputs import atomic_write_json, atomic_write_text, git_commit, results_header  # noqa: E402
 from sph.scenes.loader import load_scene  # noqa: E402
 
 # (module, kernel, which pairs it loops over: "ff", "fb" or "both"; None: the list it builds)
@@ -173,6 +174,8 @@ def main(argv=None):
     if a.steps < 1 or a.repeats < 1 or a.warm_time < 0:
         ap.error("--steps and --repeats must be ≥ 1, --warm-time ≥ 0")
     threads = set_threads(a.threads)
+    header = results_header(f"Cost per pair, dam break `{a.scale}`, {threads} threads",
+                            [__file__] + (argv if argv is not None else sys.argv[1:]))
     sim = sim_mod.Simulation(load_scene("dam_break", [("scale", a.scale)]))
     print(f"dam break {a.scale}: {sim.st.n} fluid, {len(sim.st.xb)} boundary particles; "
           f"stepping to {a.warm_time} s ...", file=sys.stderr, flush=True)
@@ -182,9 +185,8 @@ def main(argv=None):
     rows, step_s = per_pair_table(sim, a.steps, threads)
     variants, nnz = pressure_variants(sim, a.repeats)
 
-    lines = [f"# Cost per pair, dam break `{a.scale}`, {threads} threads", "",
-             f"Command: `python benchmarks/pair_costs.py {' '.join(argv or sys.argv[1:])}`  ",
-             f"Code: git {git_commit()}. State: t = {sim.st.time:.3f} s, {sim.st.n} fluid, "
+    lines = header + [
+             f"State: t = {sim.st.time:.3f} s, {sim.st.n} fluid, "
              f"{sim.st.ff.nnz} fluid–fluid and {sim.st.fb.nnz} fluid–wall pairs; "
              f"{1e3 * step_s:.1f} ms per step over {a.steps} steps.", "",
              "Pair visits: the pairs a kernel loops over in a step (a list build: its list's "

@@ -1,12 +1,13 @@
 #!/usr/bin/env python
 """Time-to-solution against the C++ reference (SPlisHSPlasH), side by side, runs alternated.
 
-Both codes run the benchmark dam break (shared/BENCHMARK.md) from the same scene table: the
-reference's scene JSON is written here from config/scenes/dam_break.yaml at each scale
-(particle radius, tank, fluid block, ρ0, g, ν, CFL factor, step cap, DFSPH tolerances and
-iteration bounds), so neither code gets a setting the other lacks. Per scale and thread
-count, `--repeats` pairs run alternately (reference first on even repeats, ours first on odd
-ones), each as a fresh process reaped with os.wait4 (its own peak resident set).
+Both codes run the benchmark dam break (a 1 m water cube released in a closed 4 m × 3 m ×
+1.5 m tank) from the same scene table: the reference's scene JSON is written here from
+config/scenes/dam_break.yaml at each scale (particle radius, tank, fluid block, ρ0, g, ν, CFL
+factor, step cap, DFSPH tolerances and iteration bounds), so neither code gets a setting the
+other lacks. Per scale and thread count, `--repeats` pairs run alternately (reference first
+on even repeats, ours first on odd ones), each as a fresh process reaped with os.wait4 (its
+own peak resident set).
 
     python benchmarks/reference.py --reference /path/to/SPHSimulator
     python benchmarks/reference.py --reference BIN --scales benchmark_20k,benchmark,benchmark_300k
@@ -38,7 +39,6 @@ import re
 import shutil
 import statistics
 import sys
-import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -46,7 +46,7 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent))
 
 import dam_break as ours  # noqa: E402  (the same child runner and our own measurement)
-from sph.outputs import atomic_write_text, git_commit  # noqa: E402
+from sph.outputs import atomic_write_text, results_header  # noqa: E402
 from sph.scenes.loader import load_scene  # noqa: E402
 from sph.scenes.schema import SOLVER  # noqa: E402
 
@@ -228,13 +228,11 @@ def fmt(v, spec):
     return "–" if v is None or v == "" else format(v, spec)
 
 
-def report(rows, scales, threads, started, argv, chebyshev_rho):
+def report(rows, scales, threads, header, chebyshev_rho):
     solver = (f"ours Chebyshev-accelerated (`solver.chebyshev_rho` = {chebyshev_rho}), the "
               "reference plain relaxed Jacobi" if chebyshev_rho else
               "both plain relaxed Jacobi (weight ½)")
-    lines = [f"# Time-to-solution against SPlisHSPlasH ({started})", "",
-             f"Command: `python benchmarks/reference.py {' '.join(argv)}`  ",
-             f"Code: git {git_commit()}; host: {os.cpu_count()} cores.  ",
+    lines = header + [
              f"Pressure solves: {solver}.  ",
              "Loop s: the stepping loop only (ours: run.json; the reference: its SimStep time sum). "
              "Ratio: reference loop s / our loop s for the same simulated time (> 1: we are faster). "
@@ -326,7 +324,7 @@ def main(argv=None):
     runs_dir.mkdir(parents=True, exist_ok=True)
     box_obj = runs_dir / "unit_box.obj"
     atomic_write_text(box_obj, UNIT_BOX_OBJ)
-    started = time.strftime("%Y-%m-%d %H:%M:%S %z")
+    header = results_header("Time-to-solution against SPlisHSPlasH", [__file__] + argv)
 
     ours.warm_up("none", runs_dir)
     scenes = {}
@@ -363,7 +361,7 @@ def main(argv=None):
     for r in rows:
         w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     atomic_write_text(out / "reference.csv", buf.getvalue())
-    md = report(rows, scales, threads, started, argv, a.chebyshev_rho)
+    md = report(rows, scales, threads, header, a.chebyshev_rho)
     atomic_write_text(out / "reference.md", md)
     print(md)
     print(f"wrote {out / 'reference.csv'} and {out / 'reference.md'}")

@@ -20,7 +20,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from sph.outputs import atomic_write_text, table_csv
+from sph.outputs import atomic_write_text, results_header, table_csv
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
@@ -63,6 +63,8 @@ def main(argv=None):
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--literal", action="store_true", help="also VC with profile literal")
     a = p.parse_args(argv)
+    header = results_header("Rotating cylinder: fraction of kinetic energy kept",
+                            [__file__] + (argv if argv is not None else sys.argv[1:]))
     r, R2 = a.fine, 2 * a.fine
     for rad in (r, R2):
         rho_max, n = start_density(rad)
@@ -89,7 +91,8 @@ def main(argv=None):
         x = res[-1]
         print(f"{label:18s} r={rad:<5g} N={x['n_fluid']:<5d} {x['status']:9s} "
               f"kept={x['kept']:.4f} max/E0={x['max_over_E0']:.4f}", file=sys.stderr, flush=True)
-    lines = [f"Rotating cylinder, Ω = 2 rad/s, R = 0.5 m, H = 0.3 m, t_end = {a.end_time:g} s; "
+    lines = header + [
+             f"Rotating cylinder, Ω = 2 rad/s, R = 0.5 m, H = 0.3 m, t_end = {a.end_time:g} s; "
              "E0 = E_kin at t = 0 (the lattice fills the tank to 1.1 d from the walls)", "",
              "| case | r (m) | fluid particles | mean neighbours | status | E(t_end)/E0 | "
              "max E/E0 | E_rot(t_end) (J) |", "|---|---|---|---|---|---|---|---|"]

@@ -1,12 +1,12 @@
-"""Stability at the extremes (issue 3): the dam break at α = 1 (both eq. 10 profiles) and
+"""Stability at the extremes: the dam break at α = 1 (both eq. 10 profiles) and
 ν_t ∈ {0.6, 2, 5}, at CFL factor 1.0, against none.
 
 For each run: whether it stayed finite (run.json status; the engine's guard stops a run whose
 speed exceeds 10·v_ref or turns non-finite and records `diverged` with the time), the largest
 max|v| seen, and the late-time kinetic energy (mean over the last second) relative to none.
 
-The issue asks for 10 s simulated; at the benchmark resolution that is hours per run on this
-2-core machine, so the default is `scale=ci` (r = 0.03 m, 4096 fluid particles).
+The runs are 10 s simulated by default; at the benchmark resolution that is hours per run on
+this 2-core machine, so the default is `scale=ci` (r = 0.03 m, 4096 fluid particles).
 
     python benchmarks/stability.py [--scale ci] [--end-time 10] [--threads 1] [--jobs 1]
 prints a Markdown table and writes benchmarks/results/stability.{md,csv} plus each run's
@@ -20,7 +20,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from sph.outputs import atomic_write_text, table_csv
+from sph.outputs import atomic_write_text, results_header, table_csv
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
@@ -83,10 +83,13 @@ def main(argv=None):
                    help="rerun only these case labels; the others are read from their "
                         "existing run directories")
     a = p.parse_args(argv)
+    header = results_header("Stability at the extremes",
+                            [__file__] + (argv if argv is not None else sys.argv[1:]))
     with ThreadPoolExecutor(a.jobs) as ex:
         res = list(ex.map(lambda c: run_case(*c, a), CASES))
     base = res[0]["late_ke"]
-    lines = [f"Dam break (scale={a.scale}, {res[0]['n_fluid']} fluid particles), "
+    lines = header + [
+             f"Dam break (scale={a.scale}, {res[0]['n_fluid']} fluid particles), "
              f"t_end = {a.end_time:g} s, CFL factor {a.cfl:g}; late KE = mean E_kin over the "
              f"last second; speed bound {res[0]['speed_limit']:.3g} m/s", "",
              "| case | status | finite | max |v| (m/s) | late KE (J) | late KE / none | "

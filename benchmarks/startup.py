@@ -22,7 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from sph.outputs import atomic_write_text, host, table_csv  # noqa: E402
+from sph.outputs import atomic_write_text, results_header, table_csv  # noqa: E402
 
 
 def timed(cmd, env):
@@ -47,6 +47,9 @@ def main(argv=None):
     ap.add_argument("--threads", default="2")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results"))
     a = ap.parse_args(argv)
+    header = results_header(f"Start-up of `python -m sph run {a.scene} --method {a.method}` "
+                            f"(scale ci, {a.end_time} s simulated, {a.threads} threads)",
+                            [__file__] + (argv if argv is not None else sys.argv[1:]))
     out = Path(a.out)
     rows = []
     with tempfile.TemporaryDirectory(prefix="sph-numba-cache-") as cache, \
@@ -61,9 +64,7 @@ def main(argv=None):
             print(f"{kind:6s} run {k}: {wall:6.2f} s, peak {peak:.0f} MB", flush=True)
     cold = rows[0]["wall_seconds"]
     cached = [r["wall_seconds"] for r in rows[1:]]
-    md = [f"# Start-up of `python -m sph run {a.scene} --method {a.method}` (scale ci, "
-          f"{a.end_time} s simulated, {a.threads} threads)", "",
-          f"Host: {host()['cpu']}, {os.cpu_count()} cores; {time.strftime('%Y-%m-%d %H:%M')}.", "",
+    md = header + [
           "| | wall s (whole process) |", "|---|---|",
           f"| cold (empty Numba cache, every kernel compiled) | {cold:.2f} |",
           f"| cached, median of {len(cached)} (min–max) | {statistics.median(cached):.2f} "

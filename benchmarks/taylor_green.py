@@ -1,4 +1,4 @@
-"""Taylor–Green decay against the exact E0·exp(−16π²νt/L²) at two resolutions (issue 2).
+"""Taylor–Green decay against the exact E0·exp(−16π²νt/L²) at two resolutions.
 
     python benchmarks/taylor_green.py [--end-time 1.0] [--threads 2]
 Prints and writes benchmarks/results/taylor_green.md.
@@ -7,7 +7,7 @@ import argparse
 import math
 from pathlib import Path
 
-from sph.outputs import atomic_write_text
+from sph.outputs import atomic_write_text, results_header
 from sph.jit import set_threads
 from sph.scenes import load_scene
 from sph.runner import run
@@ -21,6 +21,7 @@ def main():
                     help="also run with the free-surface clamps (solver.allow_tension=false)")
     a = ap.parse_args()
     set_threads(a.threads)
+    header = results_header("Taylor–Green decay against the exact E0·exp(−16π²νt/L²)")
     lines = ["| scale | r (m) | n_fluid | allow_tension | E_sim/E_exact at t_end | steps | loop s |",
              "|---|---|---|---|---|---|---|"]
     for scale in ("ci", "fine"):
@@ -36,7 +37,7 @@ def main():
                          f"{ratio:.4g} (t = {t:.3f} s) | {s['steps']} | {s['loop_seconds']:.1f} |")
             print(lines[-1], flush=True)
     out = Path(__file__).parent / "results" / "taylor_green.md"
-    atomic_write_text(out, "\n".join(lines) + "\n")
+    atomic_write_text(out, "\n".join(header + lines) + "\n")
     print("\n".join(lines))
 
 

@@ -1,9 +1,9 @@
 #!/usr/bin/env python
-"""Accuracy against cost on the Taylor–Green vortex (a first slice of issue 17's trade-off
-study): every method × resolution, the velocity field's L2 error against the exact solution
-u = U e^(−2νk²t) (sin kx cos ky, −cos kx sin ky, 0) at t = 0.5 s and 1 s, the error of the
-energy curve against E0 e^(−16π²νt/L²) over the run, and the cost (loop seconds, fluid-particle
-steps) measured in this process, one run after another.
+"""Accuracy against cost on the Taylor–Green vortex (a first slice of a study of accuracy
+against cost across methods and resolutions): every method × resolution, the velocity field's
+L2 error against the exact solution u = U e^(−2νk²t) (sin kx cos ky, −cos kx sin ky, 0) at
+t = 0.5 s and 1 s, the error of the energy curve against E0 e^(−16π²νt/L²) over the run, and
+the cost (loop seconds, fluid-particle steps) measured in this process, one run after another.
 
     python benchmarks/tradeoff_taylor_green.py [--per-period 24,32,48] [--threads 2]
 Prints a Markdown table and writes benchmarks/results/tradeoff_taylor_green.{md,csv}.
@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sph.jit import set_threads  # noqa: E402
-from sph.outputs import atomic_write_text, markdown_table, table_csv  # noqa: E402
+from sph.outputs import atomic_write_text, markdown_table, results_header, table_csv  # noqa: E402
 from sph.guards import Diverged  # noqa: E402
 from sph.scenes import load_scene  # noqa: E402
 from sph.scenes.build import taylor_green_velocity  # noqa: E402
@@ -81,6 +81,7 @@ def main():
     ap.add_argument("--threads", type=int, default=None)
     a = ap.parse_args()
     set_threads(a.threads)
+    header = results_header("Accuracy against cost on the Taylor–Green vortex")
     rows = []
     for per in (int(s) for s in a.per_period.split(",")):
         for label, method, params in METHODS:
@@ -91,7 +92,7 @@ def main():
             "l2_error_t1", "energy_ratio_t1", "mean_energy_error", "steps", "loop_seconds"]
     lines = markdown_table(rows, cols)
     out = ROOT / "benchmarks" / "results"
-    atomic_write_text(out / "tradeoff_taylor_green.md", "\n".join(lines) + "\n")
+    atomic_write_text(out / "tradeoff_taylor_green.md", "\n".join(header + lines) + "\n")
     atomic_write_text(out / "tradeoff_taylor_green.csv", table_csv(rows, cols))
     print("\n".join(lines))
 

@@ -1,4 +1,4 @@
-"""Cost of the turbulence models per step, relative to none (issue 3; paper claim 6).
+"""Cost of the turbulence models per step, relative to none (paper claim 6).
 
 Two measurements on the dam break (default scale `benchmark`: r = 0.0106 m, ~97k fluid
 particles, ~246k boundary particles):
@@ -25,7 +25,7 @@ import sys
 import time
 from pathlib import Path
 
-from sph.outputs import atomic_write_text
+from sph.outputs import atomic_write_text, results_header
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
@@ -117,8 +117,10 @@ def main(argv=None):
     p.add_argument("--kernel-repeats", type=int, default=10)
     p.add_argument("--skip-runs", action="store_true")
     a = p.parse_args(argv)
+    header = results_header("Cost of the turbulence models per step, relative to none",
+                            [__file__] + (argv if argv is not None else sys.argv[1:]))
     res = {"scale": a.scale, "threads": a.threads, "end_time": a.end_time}
-    lines = []
+    lines = list(header)
     if not a.skip_runs:
         runs = whole_runs(a)
         res["runs"] = runs

@@ -1,6 +1,6 @@
 #!/usr/bin/env python
 """VC's readings of eq. 8 and starts of ω against the exact answers of two validation scenes,
-with none and MP beside them (issue 14):
+with none and MP beside them:
 
 - rotating_cylinder (rigid rotation, Ω = 2 rad/s; nothing should be lost): E_kin(T)/E_kin(0);
 - taylor_green (ci: 32 particles per period): E_kin(T)/E_exact(T), E_exact = E0 e^(−16π²νt/L²);
@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from sph.jit import set_threads  # noqa: E402
-from sph.outputs import atomic_write_text, markdown_table, table_csv  # noqa: E402
+from sph.outputs import atomic_write_text, markdown_table, results_header, table_csv  # noqa: E402
 from sph.runner import run  # noqa: E402
 from sph.scenes import load_scene  # noqa: E402
 
@@ -48,6 +48,7 @@ def main():
     ap.add_argument("--threads", type=int, default=None)
     a = ap.parse_args()
     set_threads(a.threads)
+    header = results_header("VC's readings of eq. 8 and starts of ω against exact answers")
     table = []
     for label, method, params in CASES:
         row = {"case": label}
@@ -81,7 +82,7 @@ def main():
         print(settle[-1], flush=True)
     cols = ["case", "cylinder_E_over_E0", "cylinder_status", "taylor_green_E_over_exact",
             "taylor_green_status", "wall_s"]
-    lines = [f"rotating_cylinder and taylor_green at scale ci, {a.end_time:g} s", ""] + \
+    lines = header + [f"rotating_cylinder and taylor_green at scale ci, {a.end_time:g} s", ""] + \
         markdown_table(table, cols)
     lines += ["", f"dam_break ci, {a.dam_end_time:g} s: kinetic energy over the last second", "",
               "| case | status | late mean E_kin (J) | final E_kin (J) | wall s |", "|---|---|---|---|---|"]

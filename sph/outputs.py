@@ -3,9 +3,11 @@ import functools
 import json
 import os
 import platform
+import shlex
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from . import __version__
@@ -115,7 +117,9 @@ def git_commit():
                               text=True, timeout=10).stdout.strip()
         if not head:
             return "unknown"
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+        # the benchmarks' committed results are outputs, not code: rewriting one is not dirt
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain",
+                                "--untracked-files=no", "--", ".", ":!benchmarks/results"],
                                capture_output=True, text=True, timeout=10).stdout.strip()
         return head + ("-dirty" if dirty else "")
     except (OSError, subprocess.SubprocessError):
@@ -140,3 +144,29 @@ def host():
         pass
     return {"cpu": cpu, "cores": os.cpu_count(), "platform": platform.platform(),
             "hostname": platform.node()}
+
+
+def results_header(title, argv=None):
+    """Markdown lines that open a benchmark's results file: the title, then the command
+    (argv, script first; default sys.argv), commit, CPU, UTC time and load average now.
+    Call it when the benchmark starts, so the time and load are those of the start."""
+    argv = list(sys.argv if argv is None else argv)
+    root = Path(__file__).resolve().parents[1]
+    script = Path(argv[0]).resolve() if argv else None
+    if script is not None and script.is_relative_to(root):
+        argv[0] = script.relative_to(root).as_posix()
+    cmd = shlex.join(["python", *argv])
+    tick = "``" if "`" in cmd else "`"
+    commit = git_commit()
+    h = host()
+    try:
+        load = "/".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        load = "unavailable"
+    return [f"# {title}", "",
+            f"- Command: {tick}{cmd}{tick}",
+            f"- Code: git {commit}" + (" (dirty: uncommitted changes to tracked files)"
+                                      if commit.endswith("-dirty") else ""),
+            f"- Host: {h['cpu']}, {h['cores']} cores",
+            f"- Started: {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
+            f"- Load average (1/5/15 min) at start: {load}", ""]
