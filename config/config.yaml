@@ -106,7 +106,7 @@ tradeoff:                 # accuracy against a known answer, and its cost (docs/
         overrides: {end_time: 1.0, max_time_step: 0.02}
         axes: {particle_radius: [0.02, 0.03]}
       - name: hydrostatic                  # rest: the methods must not spoil it
-        overrides: {end_time: 1.0, frames.fps: 1}   # the last frame's pressure
+        overrides: {end_time: 2.0, frames.fps: 1}   # the last frame's mean pressure, 1-2 s
     axes: {cfl_factor: [0.5, 1.0]}
     methods:
       - {method: none, params: {}}
@@ -125,7 +125,7 @@ tradeoff:                 # accuracy against a known answer, and its cost (docs/
         overrides: {end_time: 1.0, max_time_step: 0.02}
         axes: {particle_radius: [0.02, 0.03, 0.015]}
       - name: hydrostatic                  # 0.6 m = 15 d or 10 d: wall-fitted lattices
-        overrides: {end_time: 1.0, frames.fps: 1}
+        overrides: {end_time: 2.0, frames.fps: 1}   # the last frame's mean pressure, 1-2 s
         axes: {particle_radius: [0.02, 0.03]}
       - name: falling_blocks               # against the finest none run of the entry
         overrides: {end_time: 2.0, max_time_step: 0.02}

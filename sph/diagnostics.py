@@ -52,6 +52,25 @@ def energies(st, omega, inertia=0.0):
     }
 
 
+@pnjit
+def add_pressure(n, density0, warm_density, dt, pressure_sum, pressure_steps):
+    """Add this step's density-solve pressure p = ρ0 κ (κ·Δt² stored) to each particle's sum."""
+    for i in prange(n):
+        pressure_sum[i] += density0 * warm_density[i] / dt ** 2
+        pressure_steps[i] += 1.0
+
+
+def mean_pressure(st):
+    """Per particle, the mean density-solve pressure over the steps summed since the sums were
+    last cleared (Pa); where none was summed, the last solve's. At rest the pressure of a
+    single step swings by ±50 % around hydrostatic, its mean over many steps does not
+    (docs/methods.md §4)."""
+    n = st.n
+    steps = st.pressure_steps[:n]
+    return np.where(steps > 0, st.pressure_sum[:n] / np.maximum(steps, 1.0),
+                    density_solve_pressure(st))
+
+
 def density_solve_pressure(st):
     """Pressure of the last density solve per fluid particle (Pa): its acceleration
     −Σ_F V (κ_i + κ_j) ∇W_ij is SPH's −Σ_F m (p_i/ρ_i² + p_j/ρ_j²) ∇W_ij with p = ρ0 κ

@@ -29,6 +29,8 @@ FLUID_FIELDS = [
     Field("v", 3, persistent=True, emitted=None),            # velocity (m/s)
     Field("warm_div", persistent=True),                      # last κ_v·Δt: warm start
     Field("warm_density", persistent=True),                  # last κ·Δt²: warm start
+    Field("pressure_sum", persistent=True),                  # Σ density-solve p since the
+    Field("pressure_steps", persistent=True),                # last frame (Pa), and its steps
     Field("a", 3),                                           # non-pressure acceleration
     Field("dv", 3),                                          # pressure velocity change
     Field("curl", 3),                                        # ∇×v (diagnostics)

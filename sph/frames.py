@@ -19,8 +19,8 @@ def _save_polydata(path, points, arrays):
 
 
 class FrameWriter:
-    """Fluid particles (velocity; speed, vorticity and ω magnitudes; pressure) and solids every 1/fps
-    seconds."""
+    """Fluid particles (velocity; speed, vorticity and ω magnitudes; pressure, last and mean
+    since the previous frame) and solids every 1/fps seconds."""
 
     def __init__(self, out_dir, fps):
         self.dir = Path(out_dir) / "frames"
@@ -44,12 +44,19 @@ class FrameWriter:
     def due(self, t):
         return t >= self.next_time - 1e-9 / self.fps
 
+    def accumulate(self, sim):
+        """After each step: add its pressure to the mean the next frame writes."""
+        from .diagnostics import add_pressure
+        st = sim.st
+        add_pressure(st.n, st.density0, st.warm_density, st.dt, st.pressure_sum,
+                     st.pressure_steps)
+
     def write(self, sim):
         sim.refresh_lists()
         st = sim.st
         n = st.n
         k = len(self.index)
-        from .diagnostics import density_solve_pressure
+        from .diagnostics import density_solve_pressure, mean_pressure
         from .operators import difference_curl
         ff, fb = st.ff, st.fb
         difference_curl(n, st.mass, st.rho, st.v, ff.start, ff.index, ff.grad, False, st.density0,
@@ -62,7 +69,10 @@ class FrameWriter:
             "vorticity": np.linalg.norm(st.curl[:n], axis=1),
             "omega": np.linalg.norm(om[:n], axis=1) if om is not None else np.zeros(n),
             "pressure": density_solve_pressure(st),    # Pa, the last density solve's
+            "pressure_mean": mean_pressure(st),        # Pa, its mean since the last frame
         })
+        st.pressure_sum[:n] = 0.0
+        st.pressure_steps[:n] = 0.0
         if sim.falling or self.static_solids is None:
             solids = f"solids_{k:05d}.vtp" if sim.falling else "solids_static.vtp"
             _save_polydata(self.dir / solids, st.xb, {"body": st.body.astype(np.float32)})

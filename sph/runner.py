@@ -69,6 +69,8 @@ def run(scene, progress=None, frame_dir=None, checkpoint=None, every=None, resum
         while sim.st.time < end - 1e-12 * max(end, 1.0):
             rec["fluid_steps"] += sim.st.n
             sim.step()
+            if frames is not None:
+                frames.accumulate(sim)
             if sim.st.time >= rec["next_out"] - 1e-9 * interval:
                 rec["rows"].append(sim.row())
                 rec["timing"].append({"time": sim.st.time, "step": sim.step_count,

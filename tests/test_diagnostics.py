@@ -1,5 +1,6 @@
 """The energy columns of energy.csv against hand-computed values (docs/methods.md §4)."""
 import numpy as np
+import pytest
 
 from sph import diagnostics
 from sph.scenes import load_scene
@@ -71,3 +72,30 @@ def test_rows_come_from_one_consistent_state():
     assert row["enstrophy"] == fresh["enstrophy"]
     assert row["kinetic_energy"] == fresh["kinetic_energy"]
     assert abs(stale - fresh["enstrophy"]) > 1e-4 * fresh["enstrophy"]
+
+
+def test_a_frames_mean_pressure_is_the_mean_over_its_steps(tmp_path):
+    """pressure_mean follows each particle through the cell-order sorts: its total over the
+    fluid equals the total, over the steps since the previous frame, of every step's
+    pressure (a sum a sort cannot change), and the frame clears the sums."""
+    import pyvista as pv
+    from sph.frames import FrameWriter
+    scene = load_scene("dam_break", [("scale", "ci")])
+    sim = Simulation(scene)
+    st = sim.st
+    writer = FrameWriter(tmp_path, 1.0)
+    writer.write(sim)                                   # frame 0, clears the sums
+    steps, total = 12, 0.0
+    for _ in range(steps):
+        sim.step()
+        writer.accumulate(sim)
+        total += float(np.sum(diagnostics.density_solve_pressure(st)))
+    assert np.all(st.pressure_steps[:st.n] == steps)
+    assert float(np.sum(st.pressure_sum[:st.n])) == pytest.approx(total, rel=1e-12)
+    assert total > 0
+    expected = st.pressure_sum[:st.n] / steps
+    writer.write(sim)
+    mesh = pv.read(str(tmp_path / "frames" / "fluid_00001.vtp"))
+    np.testing.assert_allclose(mesh.point_data["pressure_mean"], expected, rtol=1e-6,
+                               atol=1e-6 * float(np.max(np.abs(expected))))
+    assert not st.pressure_sum[:st.n].any() and not st.pressure_steps[:st.n].any()

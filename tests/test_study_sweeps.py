@@ -37,7 +37,7 @@ def test_a_pareto_figure_without_a_measured_error_still_draws(tmp_path):
     from sph.study.figures import pareto
     table = pd.DataFrame({"entry": "hydrostatic", "scene": "hydrostatic", "method": "none",
                           "label": "none", "status": "completed", "loop_seconds": [1.0, 2.0],
-                          "floor_pressure": math.nan, "density_error": [1e-3, 5e-4],
+                          "floor_pressure": math.nan,
                           "rest_speed": [0.02, 0.01], "particle_radius": [0.03, 0.02]})
     out = tmp_path / "p.png"
     pareto(table, "hydrostatic", "hydrostatic", out, axis_columns=["particle_radius"])
@@ -89,7 +89,8 @@ def test_taylor_green_measures_of_a_scaled_field(tmp_path):
 
 def _resting_column(tmp_path, pressure_factor):
     """A run directory whose last frame is a wall-fitted column in a 0.6 m box, 1.2 m deep,
-    carrying pressure_factor × ρ0|g|(H − h)."""
+    carrying pressure_factor × ρ0|g|(H − h) as its mean pressure, and one step's pressure a
+    third of that (the measure must read the mean)."""
     r, rho0, g = 0.02, 1000.0, 9.81
     d = 2 * r
     side = np.arange(d, 0.6 - 0.5 * d, d)
@@ -99,7 +100,8 @@ def _resting_column(tmp_path, pressure_factor):
     frames = tmp_path / "frames"
     frames.mkdir()
     _save_polydata(frames / "fluid_00000.vtp", x,
-                   {"pressure": pressure_factor * rho0 * g * (depth - x[:, 1])})
+                   {"pressure": pressure_factor * rho0 * g * (depth - x[:, 1]) / 3,
+                    "pressure_mean": pressure_factor * rho0 * g * (depth - x[:, 1])})
     (frames / "frames.json").write_text(json.dumps([{"time": 1.0, "fluid": "fluid_00000.vtp",
                                                      "solids": None}]))
     energy = pd.DataFrame({"time": [0.0, 0.5, 1.0], "density_error_avg": [0.0, 1e-3, 1e-3],
@@ -114,7 +116,6 @@ def _resting_column(tmp_path, pressure_factor):
 def test_rest_measures_of_a_known_column(tmp_path, factor):
     m = sweeps.rest_measures(*_resting_column(tmp_path, factor))
     assert m["floor_pressure"] == pytest.approx(abs(factor - 1.0), abs=1e-5)   # float32 frames
-    assert m["density_error"] == pytest.approx(1e-3)
     assert m["rest_speed"] == pytest.approx(0.04 / math.sqrt(2 * 9.81 * 1.2))
 
 

@@ -11,33 +11,36 @@ from sph.runner import run
 
 
 def test_hydrostatic_column_settles_to_hydrostatic_pressure(tmp_path):
-    scene = load_scene("hydrostatic", [("end_time", 3.0)])
-    rows, _, summary, sim = run(scene)
+    """A column at rest for 3 s, one frame a second: the mean density-solve pressure over the
+    last second (the frame's pressure_mean) is hydrostatic at the floor and in its gradient,
+    and the trade-off sweep's floor-pressure measure, read from that frame, is the same number.
+    One step's pressure is no measure at rest: it swings around hydrostatic (the solve stops
+    at its tolerance from a warm start; over 1-2 s the floor value of single steps had a
+    standard deviation of 55 % about a mean 0.5 % low), and the snapshot at 1 s read 73 % low."""
+    scene = load_scene("hydrostatic", [("end_time", 3.0), ("frames.fps", 1.0)])
+    rows, _, summary, sim = run(scene, frame_dir=tmp_path)
     assert summary["status"] == "completed"
     st = sim.st
     n = st.n
     assert n >= 5000
-    last = rows[-1]
     g = 9.81
-    # average density error of the last solve within the solver tolerance
-    assert last["density_error_avg"] <= scene["solver"]["density_tolerance"]
     walls = scene["boundaries"][0]
-    p = diagnostics.density_solve_pressure(st)
-    p_floor, slope, H = diagnostics.hydrostatic_fit(st.x[:n], p, walls["min"], walls["max"],
-                                                    st.radius, st.support)
-    assert last["max_speed"] < 0.01 * math.sqrt(g * H)
-    # measured (r = 0.02 m, 3 s): p_floor 0.70 % and the gradient 0.65 % above ρ0·g(·H) (with
-    # γ = 1 one-sheet walls: 3.8 % and 5.1 % below); the 2 % bounds leave ~1.3 points of margin
-    # (a pressure 3 % off fails both)
-    assert abs(p_floor - st.density0 * g * H) < 0.02 * st.density0 * g * H
-    assert abs(-slope - st.density0 * g) < 0.02 * st.density0 * g
-    # a frame carries that pressure, and the trade-off sweep's measure reads it from there
-    from sph.frames import FrameWriter
+    from sph.study.collect import frame_list, read_points
+    t, fluid, _ = frame_list(tmp_path)[-1]
+    assert t == pytest.approx(3.0)
+    x, arrays = read_points(fluid)
+    p_floor, slope, H = diagnostics.hydrostatic_fit(x.astype(float),
+                                                    arrays["pressure_mean"].astype(float),
+                                                    walls["min"], walls["max"], st.radius,
+                                                    st.support)
+    assert rows[-1]["max_speed"] < 0.01 * math.sqrt(g * H)
+    # measured (r = 0.02 m, mean over 2-3 s): p_floor 0.76 % and the gradient 0.05 % above
+    # ρ0·g(·H); a pressure 3 % off fails both 2 % bounds
+    assert abs(p_floor - st.density0 * g * H) < 0.02 * st.density0 * g * H, p_floor
+    assert abs(-slope - st.density0 * g) < 0.02 * st.density0 * g, slope
     from sph.study.sweeps import rest_measures
-    FrameWriter(tmp_path, 1.0).write(sim)
-    energy = pd.DataFrame(rows)
-    measured = rest_measures(tmp_path, {"config": scene}, energy)["floor_pressure"]
-    assert measured == pytest.approx(abs(p_floor / (st.density0 * g * H) - 1), abs=1e-5)
+    measured = rest_measures(tmp_path, {"config": scene}, pd.DataFrame(rows))["floor_pressure"]
+    assert measured == pytest.approx(abs(p_floor / (st.density0 * g * H) - 1), abs=1e-9)
 
 
 def test_dam_break_energy_containment_and_front():

@@ -116,7 +116,7 @@ SWEEP_TEXT = {
                    "the entry's usual setting (its first values). Diverged runs have no error "
                    "and are counted in the corner.",
         "columns": ["scene", "label", "status", "particle_radius", "velocity_error",
-                    "energy_error", "density_error", "floor_pressure", "rest_speed",
+                    "energy_error", "floor_pressure", "rest_speed",
                     "enstrophy_ratio",
                     "loop_seconds", "fluid_particle_steps", "peak_rss_mb"],
     },

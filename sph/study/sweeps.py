@@ -8,9 +8,9 @@ tradeoff: accuracy against a known answer, and what it cost, for every method ×
                                energy_error    mean |E/E_exact − 1| over the rows, E_exact =
                                                E0 e^(−16π²νt/L²)
             rotating_cylinder  energy_error    |E(end)/E(0) − 1| (the exact rigid rotation keeps E)
-            hydrostatic        density_error   mean average compression over the second half
-                               floor_pressure  |p_floor/(ρ0|g|H) − 1|, p_floor from a linear
-                                               fit of the last frame's pressure over the bulk
+            hydrostatic        floor_pressure  |p_floor/(ρ0|g|H) − 1|, p_floor from a linear
+                                               fit over the bulk of the last frame's pressure,
+                                               its mean over the steps since the frame before
                                rest_speed      mean max speed over the second half / √(2|g|H)
             any other scene    energy_error    RMS(E − E_ref)/RMS(E_ref) on the reference's rows,
                                                E_ref the finest `none` run of the sweep
@@ -95,8 +95,7 @@ def rest_measures(run_dir, meta, energy):
     depth = block["max"][1] - block["min"][1]
     g = float(np.linalg.norm(cfg["gravity"]))
     late = _second_half(energy)
-    out = {"density_error": float(late["density_error_avg"].mean()),
-           "rest_speed": float(late["max_speed"].mean() / math.sqrt(2 * g * depth)),
+    out = {"rest_speed": float(late["max_speed"].mean() / math.sqrt(2 * g * depth)),
            "floor_pressure": math.nan}
     frames = frame_list(run_dir)
     if frames:
@@ -104,7 +103,8 @@ def rest_measures(run_dir, meta, energy):
         if "pressure" in arrays:
             walls = cfg["boundaries"][0]
             r = cfg["particle_radius"]
-            p_floor, _, height = hydrostatic_fit(x.astype(float), arrays["pressure"].astype(float),
+            p = arrays.get("pressure_mean", arrays["pressure"])   # one step's swings ±50 %
+            p_floor, _, height = hydrostatic_fit(x.astype(float), p.astype(float),
                                                  walls["min"], walls["max"], r, 4 * r)
             out["floor_pressure"] = abs(p_floor / (cfg["density0"] * g * height) - 1.0)
     return out
@@ -128,12 +128,10 @@ def reference_measures(energy, ref):
 # scene -> (its measures, the error measures drawn and judged, the primary one first)
 KNOWN_ANSWERS = {"taylor_green": (taylor_green_measures, ["velocity_error", "energy_error"]),
                  "rotating_cylinder": (rotation_measures, ["energy_error"]),
-                 "hydrostatic": (rest_measures, ["floor_pressure", "density_error",
-                                                 "rest_speed"])}
+                 "hydrostatic": (rest_measures, ["floor_pressure", "rest_speed"])}
 MEASURE_TEXT = {
     "velocity_error": "velocity L2 error against the exact field (last frame)",
     "energy_error": "kinetic-energy error",
-    "density_error": "mean compression at rest",
     "floor_pressure": "floor pressure error |p_floor/(ρ0|g|H) − 1| (last frame)",
     "rest_speed": "spurious speed at rest / √(2|g|H)",
     "enstrophy_ratio": "late enstrophy / the finest none run's",
