@@ -132,7 +132,7 @@ KNOWN_ANSWERS = {"taylor_green": (taylor_green_measures, ["velocity_error", "ene
 MEASURE_TEXT = {
     "velocity_error": "velocity L2 error against the exact field (last frame)",
     "energy_error": "kinetic-energy error",
-    "floor_pressure": "floor pressure error |p_floor/(ρ0|g|H) − 1| (last frame)",
+    "floor_pressure": "floor pressure error |p_floor/(ρ0|g|H) − 1| (last frame's mean pressure)",
     "rest_speed": "spurious speed at rest / √(2|g|H)",
     "enstrophy_ratio": "late enstrophy / the finest none run's",
 }
