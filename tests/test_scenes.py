@@ -31,6 +31,15 @@ def test_emitter_rate_and_spacing():
             closest = min(closest, dd[np.triu_indices(len(p), 1)].min())
     assert abs(sim.n_emitted / st.time - rate) <= 0.02 * rate + len(e.layer) / st.time
     assert closest >= 0.9 * d
+    # exactly: one layer at each k·d/U up to t, and inside the kinematic zone (every particle
+    # moving at U) consecutive layers exactly d apart along x, so the fluid enters at rest
+    # density; a layer spacing 10 % off passes the rate bound above but fails both
+    layers = math.floor(st.time * em["speed"] / d + 1e-9) + 1
+    assert sim.n_emitted == layers * len(e.layer)
+    x = st.x[:st.n]
+    inside = np.unique(np.round(x[x[:, 0] < e.hi[0] - d, 0], 9))
+    assert len(inside) >= 3
+    np.testing.assert_allclose(np.diff(inside), d, rtol=1e-6)
 
 
 @pytest.mark.parametrize("method", ["none", "micropolar", "velocity_correction"])

@@ -247,3 +247,45 @@ def test_claim4_needs_more_energy_than_ssph_not_about_as_much(plan, tmp_path):
     mp = [p for p in c["parts"] if p["name"].startswith("MP")][0]
     assert mp["verdict"] == FAILS and "×0.95" in mp["evidence"], mp
     assert c["verdict"] == FAILS
+
+
+def test_claim2_judges_the_window_not_the_whole_run(plan, tmp_path):
+    """Enstrophy that falls with α and ν_t over the first half and rises over the second
+    (the window, t ≥ 0.5 T): holds; the whole-run means are all equal and would not."""
+    order = lambda run, t: np.where(t < 2.0, 2.0 - param(run), 1.0 + param(run))
+    c = verdicts(plan, tmp_path, enstrophy=order, radius_loss=lambda r: r)[2]
+    assert c["verdict"] == HOLDS, c["evidence"]
+
+
+def test_claim3_fails_for_a_vc_far_calmer_than_mp(plan, tmp_path):
+    vc_calm = lambda run, t: (0.1 if run.method == "velocity_correction" else 1.0) + 0 * t
+    c = verdicts(plan, tmp_path, enstrophy=vc_calm, radius_loss=lambda r: r)[3]
+    assert c["verdict"] == FAILS and "= 0.1 " in c["evidence"], c["evidence"]
+
+
+def _late_curves(mp, vc):
+    """kinetic(run, t) on the blocks: SSPH e^−t; MP and VC from the given shapes."""
+    def kinetic(run, t):
+        return {"none": np.exp(-t), "micropolar": mp(t), "velocity_correction": vc(t)}[run.method]
+    return kinetic
+
+
+def test_claim5_mp_equilibrium_and_vc_decay(plan, tmp_path):
+    """The late window is the last 25 % (t ≥ 3 s). MP flat there at ×6 SSPH's late mean after
+    decaying before it, VC at ×2 SSPH: holds. MP decaying throughout (slope −1 1/s), or VC
+    staying high (×8): does not hold."""
+    flat_late = lambda t: 4.0 * np.exp(-np.minimum(t, 3.0))
+    decaying = lambda t: 4.0 * np.exp(-t)
+    twice = lambda t: 2.0 * np.exp(-t)
+    high = lambda t: 5.0 * np.exp(-np.minimum(t, 3.0))
+    c = verdicts(plan, tmp_path / "a", kinetic=_late_curves(flat_late, twice),
+                 radius_loss=lambda r: r)[5]
+    assert c["verdict"] == HOLDS, c["evidence"]
+    c = verdicts(plan, tmp_path / "b", kinetic=_late_curves(decaying, twice),
+                 radius_loss=lambda r: r)[5]
+    mp = [p for p in c["parts"] if p["name"].startswith("MP")][0]
+    assert mp["verdict"] == FAILS and "d ln E/dt = -1 " in mp["evidence"], mp
+    c = verdicts(plan, tmp_path / "c", kinetic=_late_curves(flat_late, high),
+                 radius_loss=lambda r: r)[5]
+    vc = [p for p in c["parts"] if p["name"].startswith("VC")][0]
+    assert vc["verdict"] == FAILS, vc
