@@ -251,8 +251,8 @@ def test_claim4_needs_more_energy_than_ssph_not_about_as_much(plan, tmp_path):
 
 def test_claim2_judges_the_window_not_the_whole_run(plan, tmp_path):
     """Enstrophy that falls with α and ν_t over the first half and rises over the second
-    (the window, t ≥ 0.5 T): holds; the whole-run means are all equal and would not."""
-    order = lambda run, t: np.where(t < 2.0, 2.0 - param(run), 1.0 + param(run))
+    (the window, t ≥ 0.5 T): holds; the whole-run means fall with α and ν_t and would not."""
+    order = lambda run, t: np.where(t < 2.0, 3.0 - 2.0 * param(run), 1.0 + param(run))
     c = verdicts(plan, tmp_path, enstrophy=order, radius_loss=lambda r: r)[2]
     assert c["verdict"] == HOLDS, c["evidence"]
 
