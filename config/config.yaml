@@ -107,11 +107,15 @@ tradeoff:                 # accuracy against a known answer, and its cost (docs/
         axes: {particle_radius: [0.02, 0.03]}
       - name: hydrostatic                  # rest: the methods must not spoil it
         overrides: {end_time: 2.0, frames.fps: 1}   # the last frame's mean pressure, 1-2 s
+        methods:                           # at rest ½∇×v = 0: both starts of ω are one run
+          - {method: none, params: {}}
+          - {method: velocity_correction, params: {relax_factor: [0.2, 0.4], reading: [restore]}}
+          - {method: micropolar, params: {transfer_coefficient: [0.2]}}
     axes: {cfl_factor: [0.5, 1.0]}
     methods:
       - {method: none, params: {}}
-      - method: velocity_correction
-        params: {relax_factor: [0.2, 0.4], reading: [restore]}
+      - method: velocity_correction        # both starts of ω: zero drains a flow that rotates
+        params: {relax_factor: [0.2, 0.4], reading: [restore], initial_omega: [zero, vorticity]}
       - method: micropolar
         params: {transfer_coefficient: [0.2]}
   full:

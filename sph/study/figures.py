@@ -260,6 +260,8 @@ def _point_text(row, axis_columns, usual=None):
     key, sym = primary_of(row["method"])
     parts = [label_of(row["method"]) + (f" {sym}={row[key]:g}" if key and key in row and
                                         pd.notna(row[key]) else "")]
+    if row.get("initial_omega") == "vorticity":
+        parts.append("ω(0)=½∇×v")
     for c in axis_columns:
         if c in row and pd.notna(row[c]) and not (usual and usual.get(c) == row[c]):
             name = c.split(".")[-1]
@@ -300,7 +302,10 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
         for (method, others), rows in families(ok).items():
             df = pd.DataFrame(rows)
             c = color_of(method) or "#333333"
-            ax.scatter(df["loop_seconds"], df[m], marker=_MARKERS.get(method, "D"), s=28,
+            # VC started from ω = ½∇×v: a diamond beside the square of the default start
+            vort = any(k == "initial_omega" and v == "vorticity" for k, v in others)
+            ax.scatter(df["loop_seconds"], df[m], marker="D" if vort else _MARKERS.get(method, "D"),
+                       s=28,
                        facecolor="none" if any(v == "increment" for _, v in others) else c,
                        edgecolor=c, label=_family_label(method, others))
         front = pareto_front(ok["loop_seconds"], ok[m]) if len(ok) else []

@@ -339,7 +339,7 @@ def tradeoff_answers(table, cfg, thresholds=(0.05, 0.2)):
     return out
 
 
-_FAMILY_KEYS = ("profile", "reading", "boundary_terms")   # the params a panel fixes
+_FAMILY_KEYS = ("profile", "reading", "initial_omega", "boundary_terms")   # a panel fixes these
 
 
 def families(runs_table):
