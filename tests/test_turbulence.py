@@ -426,8 +426,8 @@ def test_vc_readings_on_a_periodic_shear_mode_follow_the_linear_prediction():
     32 spacings per period), 0.9596 and 1.0439, equal to the prediction to 5 digits."""
     from sph.study.readings import _lattice, curl_response, shear_response
     st = _lattice()
-    # literal's increment reading is unstable at any α (grid modes with β > 1: 9.18 at λ = 4d)
-    # and its restore reading for α > 2/(1 + 9.18) = 0.196
+    # the literal profile is unstable under both readings at any α (the full-zone scan below),
+    # but the longest shear mode alone follows the prediction
     for profile, alphas, readings in (("free_vortex", (0.2, 0.6), ("restore", "increment")),
                                       ("literal", (0.15,), ("restore",))):
         beta = curl_response(st, profile, 1)
@@ -440,6 +440,38 @@ def test_vc_readings_on_a_periodic_shear_mode_follow_the_linear_prediction():
                     (profile, reading, a)
     none = shear_response(st, "free_vortex", "restore", 0.0)
     assert none == pytest.approx(1.0, rel=1e-12)                  # α = 0: the force alone
+
+
+def test_the_full_zone_scan_finds_the_literal_profiles_unstable_mode():
+    """β over the whole Brillouin zone of the ci Taylor–Green lattice (32 × 32 × 8 spacings),
+    not only the cos(ky) ẑ modes: the literal profile has a mode with β < −1 at
+    k = (π/2d, 0, π/d) (measured −1.195), so restore is unstable at every α > 0; the free
+    vortex's smallest β is −0.033, so restore is stable for α < 2/(1 + β_max) = 0.950. On the
+    extreme modes of both profiles, VC stepped alone on the frozen lattice changes the lag
+    ω − ½∇×v by |1 − α(1 ± β)| per step, both readings, as the limits assume."""
+    from sph.study.readings import (_lattice, eigenmode, lag_growth, lattice_counts,
+                                    linear_limits, zone_scan)
+    st = _lattice()
+    nx, _, nz = lattice_counts(st)
+    literal = zone_scan(st, "literal")
+    assert literal["beta_min"] < -1.1 and literal["m_min"] == (nx // 4, 0, nz // 2)
+    assert linear_limits(literal["beta_min"], literal["beta_max"])["restore"] == 0.0
+    free = zone_scan(st, "free_vortex")
+    assert -0.1 < free["beta_min"] < 0 and 1.0 < free["beta_max"] < 1.2
+    assert linear_limits(free["beta_min"], free["beta_max"])["restore"] == \
+        pytest.approx(2 / (1 + free["beta_max"]))
+    for profile, zone in (("literal", literal), ("free_vortex", free)):
+        for which in ("min", "max"):
+            beta, field = eigenmode(st, profile, zone[f"m_{which}"], which)
+            assert beta == pytest.approx(zone[f"beta_{which}"], rel=1e-9)
+            for reading, sign in (("restore", 1.0), ("increment", -1.0)):
+                for a in (0.05, 0.4):
+                    predicted = abs(1 - a * (1 + sign * beta))
+                    assert lag_growth(st, profile, reading, a, field) == \
+                        pytest.approx(predicted, rel=2e-3), (profile, which, reading, a)
+    # the literal restore mode grows at the smallest α, as the limit says
+    beta, field = eigenmode(st, "literal", literal["m_min"], "min")
+    assert lag_growth(st, "literal", "restore", 0.05, field) > 1.005
 
 
 def test_micropolar_step_limit_is_the_engine_update_on_the_damped_mode():

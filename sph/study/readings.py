@@ -59,6 +59,105 @@ def curl_response(st, profile, wavenumber):
     return float(0.5 * (curl(v)[:n, 2] * mode).sum() / (mode * mode).sum())
 
 
+def mode_basis(st, m):
+    """The real plane waves of the periodic lattice's wavevector k = 2π m/L (m: three integers):
+    cos(k·x) and sin(k·x) times each axis, as (n, 3) fields; a wave that vanishes on every
+    particle (sin at k = 0 or at the zone's edge) is left out."""
+    n = st.n
+    k = 2 * math.pi * np.asarray(m, dtype=float) / np.asarray(st.period, dtype=float)
+    phase = st.x[:n] @ k
+    out = []
+    for wave in (np.cos(phase), np.sin(phase)):
+        if float(wave @ wave) < 1e-9 * n:
+            continue
+        for axis in range(3):
+            f = np.zeros_like(st.v)
+            f[:n, axis] = wave
+            out.append(f)
+    return out
+
+
+def response_matrix(st, profile, m):
+    """(M, basis): the curl response ½∇×(Σ g δω × x) of eqs. 9–10 restricted to the plane waves
+    of wavevector m (mode_basis). On a regular periodic lattice the response of such a wave
+    holds only waves of the same k, so the eigenvalues of M are the β of every mode at k."""
+    curl, gather = _tools(st)
+    n = st.n
+    basis = mode_basis(st, m)
+    M = np.zeros((len(basis), len(basis)))
+    for col, b in enumerate(basis):
+        v = np.zeros_like(st.v)
+        gather(b, profile == "free_vortex", v)
+        r = 0.5 * curl(v)
+        for row, e in enumerate(basis):
+            M[row, col] = float((r[:n] * e[:n]).sum() / (e[:n] * e[:n]).sum())
+    return M, basis
+
+
+def lattice_counts(st):
+    """Spacings per period along each axis of the periodic lattice."""
+    return [int(round(p / st.spacing)) for p in st.period]
+
+
+def zone_scan(st, profile):
+    """β over the lattice's whole Brillouin zone: every wavevector m with 0 ≤ m_a ≤ N_a/2 (its
+    negative gives the same waves), and on a square cross-section only m_y ≤ m_x (the lattice's
+    symmetry). Returns {"beta_min", "m_min", "beta_max", "m_max"}: the extreme real parts of
+    the eigenvalues of response_matrix, and where they are."""
+    nx, ny, nz = lattice_counts(st)
+    out = {"beta_min": math.inf, "m_min": None, "beta_max": -math.inf, "m_max": None}
+    for mx in range(nx // 2 + 1):
+        for my in range(ny // 2 + 1):
+            if nx == ny and my > mx:
+                continue
+            for mz in range(nz // 2 + 1):
+                if mx == my == mz == 0:
+                    continue                       # uniform δω: no curl to respond with
+                M, _ = response_matrix(st, profile, (mx, my, mz))
+                beta = np.linalg.eigvals(M).real
+                if beta.min() < out["beta_min"]:
+                    out["beta_min"], out["m_min"] = float(beta.min()), (mx, my, mz)
+                if beta.max() > out["beta_max"]:
+                    out["beta_max"], out["m_max"] = float(beta.max()), (mx, my, mz)
+    return out
+
+
+def eigenmode(st, profile, m, which):
+    """(β, field): the mode of wavevector m with the smallest (which="min") or largest β, as a
+    real (n, 3) field of unit norm."""
+    M, basis = response_matrix(st, profile, m)
+    values, vectors = np.linalg.eig(M)
+    i = int(np.argmin(values.real) if which == "min" else np.argmax(values.real))
+    field = sum(float(c) * b for c, b in zip(vectors[:, i].real, basis))
+    return float(values[i].real), field / np.linalg.norm(field[:st.n])
+
+
+def lag_growth(st, profile, reading, relax_factor, field, steps=6):
+    """Step VC alone on the frozen lattice from ω = field, v = 0 (the lag u = ω − ½∇×v starts
+    as field, a mode of response β) and return the mean growth factor per step of u's
+    projection on field; the linear prediction is |1 − α(1 ± β)| (+ restore, − increment).
+    The projection, not |u|: round-off seeds the other modes, and one that grows faster than
+    a decaying mode would take over |u|."""
+    from ..turbulence.velocity_correction import READINGS, relax_angular_velocity
+    curl, gather = _tools(st)
+    n = st.n
+    v, delta = np.zeros_like(st.v), np.zeros_like(st.v)
+    omega = field.copy()
+    norms = []
+    for _ in range(steps):
+        relax_angular_velocity(n, relax_factor, READINGS[reading], curl(v), omega, delta)
+        gather(delta, profile == "free_vortex", v)
+        norms.append(abs(float(((omega - 0.5 * curl(v))[:n] * field[:n]).sum())))
+    return (norms[-1] / norms[0]) ** (1.0 / (len(norms) - 1))
+
+
+def linear_limits(beta_min, beta_max):
+    """The linear α limits of the two readings from β's range over every mode: restore needs
+    0 < α(1 + β) < 2, increment 0 < α(1 − β) < 2, on each mode (0: unstable at every α > 0)."""
+    return {"restore": 2 / (1 + beta_max) if beta_min > -1 else 0.0,
+            "increment": 2 / (1 - beta_min) if beta_max < 1 else 0.0}
+
+
 def shear_response(st, profile, reading, relax_factor, steps=300, window=50, force=1e-3):
     """Measured growth of c's cos(ky) amplitude per step with VC, divided by the growth the
     force alone gives (the longest mode of the box)."""
@@ -85,18 +184,18 @@ def shear_response(st, profile, reading, relax_factor, steps=300, window=50, for
     return rate / amplitude(alone)
 
 
-def readings_table(relax_factors=(0.2, 0.4), wavenumbers=(1, 2, 4, 8, 16), st=None):
-    """Rows for the report: per profile, β of the longest mode, the measured and predicted
-    response per reading and α, and the linear α limit over the listed modes (0: unstable at
-    any α; the measurement excites the longest mode only, so it may still be finite)."""
+def readings_table(relax_factors=(0.2, 0.4), st=None):
+    """Rows for the report: per profile, β of the longest shear mode, the measured and predicted
+    response per reading and α, β's range over the lattice's whole Brillouin zone and the
+    linear α limit it gives (0: unstable at any α; the measurement excites the longest mode
+    only, so it may still be finite)."""
     st = st if st is not None else _lattice()
     rows = []
     for profile in ("free_vortex", "literal"):
-        betas = {m: curl_response(st, profile, m) for m in wavenumbers}
-        beta = betas[wavenumbers[0]]
-        bmax, bmin = max(betas.values()), min(betas.values())
-        limits = {"restore": 2 / (1 + bmax),
-                  "increment": (2 / (1 - bmin)) if bmax < 1 else 0.0}
+        beta = curl_response(st, profile, 1)
+        zone = zone_scan(st, profile)
+        bmax, bmin = zone["beta_max"], zone["beta_min"]
+        limits = linear_limits(bmin, bmax)
         for reading, sign in (("restore", 1.0), ("increment", -1.0)):
             predicted = 1 / (1 + sign * beta)
             for a in relax_factors:
@@ -105,7 +204,9 @@ def readings_table(relax_factors=(0.2, 0.4), wavenumbers=(1, 2, 4, 8, 16), st=No
                     measured = math.nan
                 rows.append({"profile": profile, "reading": reading, "relax_factor": a,
                              "beta": beta, "measured": measured, "predicted": predicted,
-                             "beta_max": bmax, "alpha_limit": limits[reading],
+                             "beta_max": bmax, "beta_min": bmin,
+                             "mode_max": list(zone["m_max"]), "mode_min": list(zone["m_min"]),
+                             "alpha_limit": limits[reading],
                              "spacing_per_period": float(st.period[1] / st.spacing)})
     return rows
 

@@ -95,11 +95,12 @@ def readings_text(rows):
         f"against the linear prediction 1/(1 ± β) = {fv['restore']['predicted']:.4f} and "
         f"{fv['increment']['predicted']:.4f} (β = {fv['restore']['beta']:.4f}), the same for "
         f"every α. Linearly stable: restore for {limit(fv['restore'])}, increment for "
-        f"{limit(fv['increment'])} (largest β over the lattice's modes "
-        f"{fv['restore']['beta_max']:.3g}: a grid-scale mode grows under increment, slowly "
-        f"unless it is excited); with the literal profile (β = {lit['restore']['beta']:.3g}, "
-        f"largest {lit['restore']['beta_max']:.3g}) restore for {limit(lit['restore'])}, "
-        f"increment for {limit(lit['increment'])}.")
+        f"{limit(fv['increment'])} (β over every mode of the lattice's Brillouin zone from "
+        f"{fv['restore']['beta_min']:.3g} to {fv['restore']['beta_max']:.3g}: a grid-scale "
+        f"mode grows under increment, slowly unless it is excited); with the literal profile "
+        f"(β = {lit['restore']['beta']:.3g}, over the zone {lit['restore']['beta_min']:.3g} to "
+        f"{lit['restore']['beta_max']:.3g}) restore for {limit(lit['restore'])}, increment for "
+        f"{limit(lit['increment'])}.")
 
 
 SWEEP_TEXT = {
