@@ -127,15 +127,20 @@ def test_chebyshev_omegas_follow_the_recursion():
 
 
 def test_chebyshev_density_solve_meets_the_tolerance_in_fewer_iterations(splashing):
-    """The splashing state with a uniform compression, solved to a tight tolerance with and
-    without Chebyshev acceleration: both meet the tolerance on the predicted compression of
-    the corrected v* (the solve's own measure), the accelerated one in at most 0.7× the
-    iterations (measured: 121 against 283)."""
+    """The splashing state with a uniform compression, solved to a tight tolerance with plain
+    relaxed Jacobi and with the schema's default Chebyshev ρ: both meet the tolerance on the
+    predicted compression of the corrected v* (the solve's own measure), the accelerated one
+    in at most 0.7× the iterations, and both reach the same answer: the velocities they give
+    differ by a small fraction of the correction itself (measured at ρ = 0.85: 163 against
+    312 iterations; the velocities 1.2e-5 of the largest correction apart)."""
+    from sph.scenes.schema import SOLVER
     from sph.solvers.forces import advance_velocity
     sim = splashing
     st = sim.st
+    default_rho = SOLVER["chebyshev_rho"].default
+    assert default_rho > 0
     results = {}
-    for rho in (0.0, 0.9):
+    for rho in (0.0, default_rho):
         sp = dict(sim.scene["solver"], density_tolerance=1e-6, density_max_iterations=5000,
                   chebyshev_rho=rho)
         saved = _solver_state(sim)
@@ -146,16 +151,21 @@ def test_chebyshev_density_solve_meets_the_tolerance_in_fewer_iterations(splashi
             sim.viscosity()
             advance_velocity(st.n, st.v, st.a, st.dt)
             st.warm_density[:] = 0.0
+            before = st.v[:st.n].copy()
             it, avg, _ = dfsph.density_solve(st, sp)
             pred = np.maximum(st.rho[:st.n] / st.density0 + st.dt * _divergence(st) - 1.0, 0.0)
-            results[rho] = (it, avg, pred.mean())
+            results[rho] = (it, avg, pred.mean(), before, st.v[:st.n].copy())
         finally:
             _restore(sim, saved)
-    (it0, avg0, after0), (it1, avg1, after1) = results[0.0], results[0.9]
-    assert it0 < 5000 and it1 < 5000, results
-    assert avg0 <= 1e-6 and avg1 <= 1e-6, results
-    assert after0 <= 2e-6 and after1 <= 2e-6, results
-    assert it1 <= 0.7 * it0, results
+    (it0, avg0, after0, before0, v0), (it1, avg1, after1, before1, v1) = \
+        results[0.0], results[default_rho]
+    assert it0 < 5000 and it1 < 5000, (it0, it1)
+    assert avg0 <= 1e-6 and avg1 <= 1e-6, (avg0, avg1)
+    assert after0 <= 2e-6 and after1 <= 2e-6, (after0, after1)
+    assert it1 <= 0.7 * it0, (it0, it1)
+    assert np.array_equal(before0, before1)
+    correction = np.abs(v0 - before0).max()
+    assert np.abs(v1 - v0).max() <= 1e-3 * correction, np.abs(v1 - v0).max() / correction
 
 
 # --- naive pairwise references (NumPy, all pairs by brute force, the cubic spline written out)
