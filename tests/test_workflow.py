@@ -339,9 +339,10 @@ def test_surface_roughness_matches_naive():
 # default: 2 scenes × (none + 3 VC × 2 readings + 3 MP) + the literal profile + MP without
 # wall terms + 3 identity + 3 radius runs = 28; paper: the paper's experiments, 2 scenes ×
 # (none + 3 VC in one reading + 3 MP) + the literal profile + 3 + 3 = 21. Both add the small
-# trade-off sweep, 3 scenes × 4 methods × (2 + 1, 2 + 1, 1 + 1) settings = 32, and the small
+# trade-off sweep, (none + 2 VC × 2 starts of ω + MP) × (2 + 1) settings on Taylor–Green and
+# on the cylinder, (none + 2 VC + MP) × (1 + 1) on the column at rest = 44, and the small
 # extremes, (none + 8 VC + 2 MP) × 2 CFL factors = 22.
-@pytest.mark.parametrize("configfile, simulations", [(None, 82), ("config/paper.yaml", 75)])
+@pytest.mark.parametrize("configfile, simulations", [(None, 94), ("config/paper.yaml", 87)])
 def test_default_and_paper_studies_plan(tmp_path, configfile, simulations):
     args = ["--cores", "2", "-n"] + (["--configfile", str(ROOT / configfile)] if configfile else [])
     res = snakemake(tmp_path, *args)
