@@ -332,6 +332,10 @@ CYLINDER_CASES = [
     ("vc", [("turbulence.relax_factor", 0.4)]),
     ("vc", [("turbulence.relax_factor", 1.0)]),
     ("vc", [("turbulence.relax_factor", 0.2), ("turbulence.profile", "literal")]),
+    pytest.param("vc", [("turbulence.relax_factor", 0.4), ("turbulence.reading", "increment")],
+                 marks=pytest.mark.xfail(strict=True, reason="the increment reading of eq. 8 "
+                 "reinforces every change of vorticity (docs/methods.md §3), so it does work on "
+                 "the rotation: measured max E/E0 = 1.25 over 2 s at α = 0.4")),
     pytest.param("mp", [("turbulence.transfer_coefficient", 0.2)], marks=pytest.mark.xfail(
         strict=True, reason="MP (docs/methods.md §2) has no ν_t∇²v term, so it injects energy: in "
         "the "
@@ -355,6 +359,25 @@ def test_rotating_cylinder_energy_never_exceeds_its_start(method, overrides):
         assert np.all(np.isfinite(sim.model.omega[:sim.st.n]))
     e0 = rows[0]["kinetic_energy"]
     assert max(r["kinetic_energy"] for r in rows) <= 1.01 * e0
+
+
+def test_vc_keeps_more_rotation_than_ssph_only_from_its_own_start():
+    """The other side of the bound above: the cylinder's rigid rotation over 2 s at r = 0.04 m.
+    VC (restore, α = 0.4) started from ω = ½∇×v keeps more of the energy than SSPH, which is
+    what it is for; started from ω = 0 (the default, right for flows that start at rest) it
+    keeps less, since ω first charges up while the correction works against the rotation
+    (docs/methods.md §3). Measured E(2 s)/E0: SSPH 0.717, from ½∇×v 0.768, from 0 0.642."""
+    kept = {}
+    for name, method, overrides in (("none", "none", []),
+                                    ("zero", "vc", [("turbulence.relax_factor", 0.4)]),
+                                    ("vorticity", "vc", [("turbulence.relax_factor", 0.4),
+                                                         ("turbulence.initial_omega",
+                                                          "vorticity")])):
+        scene, _ = cylinder(0.04, overrides, method)
+        rows, _, summary, _ = run(scene)
+        assert summary["status"] == "completed", summary["reason"]
+        kept[name] = rows[-1]["kinetic_energy"] / rows[0]["kinetic_energy"]
+    assert kept["vorticity"] > 1.03 * kept["none"] and kept["zero"] < 0.97 * kept["none"], kept
 
 
 # --- each method's coupling: its sign and what it conserves ---------------------------------
