@@ -5,6 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .diagnostics import add_pressure, density_solve_pressure, mean_pressure
+from .operators import difference_curl
 from .outputs import atomic_write_text
 
 
@@ -46,7 +48,6 @@ class FrameWriter:
 
     def accumulate(self, sim):
         """After each step: add its pressure to the mean the next frame writes."""
-        from .diagnostics import add_pressure
         st = sim.st
         add_pressure(st.n, st.density0, st.warm_density, st.dt, st.pressure_sum,
                      st.pressure_steps)
@@ -56,8 +57,6 @@ class FrameWriter:
         st = sim.st
         n = st.n
         k = len(self.index)
-        from .diagnostics import density_solve_pressure, mean_pressure
-        from .operators import difference_curl
         ff, fb = st.ff, st.fb
         difference_curl(n, st.mass, st.rho, st.v, ff.start, ff.index, ff.grad, False, st.density0,
                         st.vol_b, st.v_b, fb.start, fb.index, fb.grad, st.curl)

@@ -28,17 +28,21 @@ def shown(value):
     return f"{text[:SHOWN_MAX]}... ({size} characters)"
 
 
+def _named(text, pattern):
+    """text bare when it is short plain text matching pattern, else shown()."""
+    plain = isinstance(text, str) and len(text) <= SHOWN_MAX and pattern.fullmatch(text)
+    return text if plain else shown(text)
+
+
 def key_name(key):
     """A key as a message names it: bare when it is plain text (letters, digits, _ + -),
     else shown() (quoted and escaped), so that no key can break or fake a message."""
-    plain = isinstance(key, str) and len(key) <= SHOWN_MAX and _PLAIN_KEY.fullmatch(key)
-    return key if plain else shown(key)
+    return _named(key, _PLAIN_KEY)
 
 
 def dotted_name(dotted):
     """A dotted key (`solver.density_tolerance`) as a message names it (see key_name)."""
-    plain = isinstance(dotted, str) and len(dotted) <= SHOWN_MAX and _PLAIN_DOTTED.fullmatch(dotted)
-    return dotted if plain else shown(dotted)
+    return _named(dotted, _PLAIN_DOTTED)
 
 
 def join_key(path, key):

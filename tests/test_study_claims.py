@@ -79,6 +79,11 @@ def verdicts(plan, tmp_path, roughness=None, **kw):
     return {c["id"]: c for c in evaluate(plan, energy, runs, surface, tmp_path)}
 
 
+def by_method(judged):
+    """A claim's (or one reading's) parts by the method their name starts with: MP, VC, ..."""
+    return {p["name"].split(" ")[0]: p for p in judged["parts"]}
+
+
 def test_claim1_identity(plan, tmp_path):
     ok = verdicts(plan, tmp_path / "a", radius_loss=lambda r: r)[1]
     assert ok["verdict"] == HOLDS, ok["evidence"]
@@ -152,7 +157,7 @@ def test_a_diverged_grid_run_never_enters_claim2s_average(plan, tmp_path):
         c = verdicts(plan, tmp_path / str(alpha), enstrophy=grows, radius_loss=lambda r: r,
                      diverged=_divergence_at(tunnel, "velocity_correction", alpha, 2.5))[2]
         for entry in c["readings"]:
-            parts = {p["name"].split(" ")[0]: p for p in entry["parts"]}
+            parts = by_method(entry)
             assert parts["VC"]["verdict"] == NA, parts["VC"]
             assert f"α={alpha:g}" in parts["VC"]["evidence"].replace(" ", "") and \
                 "diverged at t = 2.5 s" in parts["VC"]["evidence"], parts["VC"]["evidence"]
@@ -171,7 +176,7 @@ def test_a_diverged_compared_run_leaves_claims_3_to_5_not_measurable(plan, tmp_p
     c = verdicts(plan, tmp_path, kinetic=late_high, radius_loss=lambda r: r, diverged=vc_compared)
     assert c[3]["verdict"] == NA and "diverged" in c[3]["evidence"], c[3]["evidence"]
     for n in (4, 5):
-        parts = {p["name"].split(" ")[0]: p for p in c[n]["parts"]}
+        parts = by_method(c[n])
         assert parts["VC"]["verdict"] == NA and "diverged" in parts["VC"]["evidence"], parts
         assert parts["MP"]["verdict"] == HOLDS, parts["MP"]
         assert c[n]["verdict"] == NA
@@ -184,7 +189,7 @@ def test_a_run_without_rows_in_the_window_is_not_measurable(plan, tmp_path):
     holed = lambda run, t: np.where((run.scene == tunnel) & (run.method == "micropolar")
                                     & (t >= 1.0), np.nan, 1.0 + param(run))
     c = verdicts(plan, tmp_path, enstrophy=holed, radius_loss=lambda r: r)
-    mp = [p for p in c[2]["parts"] if p["name"].startswith("MP")][0]
+    mp = by_method(c[2])["MP"]
     assert mp["verdict"] == NA and "no enstrophy rows" in mp["evidence"], mp
     assert c[3]["verdict"] == NA, c[3]["evidence"]
 
@@ -244,7 +249,7 @@ def test_claim4_needs_more_energy_than_ssph_not_about_as_much(plan, tmp_path):
     c = verdicts(plan, tmp_path / "a", kinetic=kinetic(1.05), radius_loss=lambda r: r)[4]
     assert c["verdict"] == HOLDS, c["evidence"]
     c = verdicts(plan, tmp_path / "b", kinetic=kinetic(0.95), radius_loss=lambda r: r)[4]
-    mp = [p for p in c["parts"] if p["name"].startswith("MP")][0]
+    mp = by_method(c)["MP"]
     assert mp["verdict"] == FAILS and "×0.95" in mp["evidence"], mp
     assert c["verdict"] == FAILS
 
@@ -283,9 +288,9 @@ def test_claim5_mp_equilibrium_and_vc_decay(plan, tmp_path):
     assert c["verdict"] == HOLDS, c["evidence"]
     c = verdicts(plan, tmp_path / "b", kinetic=_late_curves(decaying, twice),
                  radius_loss=lambda r: r)[5]
-    mp = [p for p in c["parts"] if p["name"].startswith("MP")][0]
+    mp = by_method(c)["MP"]
     assert mp["verdict"] == FAILS and "d ln E/dt = -1 " in mp["evidence"], mp
     c = verdicts(plan, tmp_path / "c", kinetic=_late_curves(flat_late, high),
                  radius_loss=lambda r: r)[5]
-    vc = [p for p in c["parts"] if p["name"].startswith("VC")][0]
+    vc = by_method(c)["VC"]
     assert vc["verdict"] == FAILS, vc

@@ -210,8 +210,7 @@ def claim2(data, cfg):
             parts.append(part(name, NA, f"fewer than two {label_of(method)} runs with "
                                         f"{sym} ≥ 0 finished"))
             continue
-        bad = data.unusable(r for _, r in series)
-        if bad:
+        if bad := data.unusable(r for _, r in series):
             parts.append(part(name, NA, bad))
             continue
         m = [_window_metrics(data, r, w) for _, r in series]
@@ -248,8 +247,7 @@ def claim3(data, cfg):
     if vc is None or mp is None or data.series(vc) is None or data.series(mp) is None:
         return [part(f"VC vs MP ({scene})", NA, "the compared VC or MP run is missing "
                                                 "(figures.compare)")]
-    bad = data.unusable([vc, mp])
-    if bad:
+    if bad := data.unusable([vc, mp]):
         return [part(f"enstrophy {vc.label} / {mp.label}", NA, bad)]
     ev, mv = _window_metrics(data, vc, w), _window_metrics(data, mp, w)
     parts = []
@@ -278,8 +276,8 @@ def claim4(data, cfg):
     mp, vc = (compared_run(data.plan, scene, m) for m in (MP, VC))
     if none is None or data.series(none) is None:
         return [part("energy", NA, f"no finished none run of {scene}")]
-    if data.unusable([none]):
-        return [part("energy", NA, data.unusable([none]))]
+    if bad := data.unusable([none]):
+        return [part("energy", NA, bad)]
     base = data.series(none)
     e0 = float(np.mean(base["kinetic_energy"]))
     parts = []
@@ -287,8 +285,8 @@ def claim4(data, cfg):
         if run is None or data.series(run) is None:
             parts.append(part(f"{short} > SSPH", NA, f"no finished {short} run of {scene}"))
             continue
-        if data.unusable([run]):
-            parts.append(part(f"{run.label} > SSPH", NA, data.unusable([run])))
+        if bad := data.unusable([run]):
+            parts.append(part(f"{run.label} > SSPH", NA, bad))
             continue
         e = float(np.mean(data.series(run)["kinetic_energy"]))
         parts.append(part(f"{run.label} > SSPH", HOLDS if e > e0 else FAILS,
@@ -296,8 +294,8 @@ def claim4(data, cfg):
                           f"(×{fmt(e / e0 if e0 > 0 else math.nan)})" + data.note(run)))
     if vc is None or data.series(vc) is None:
         parts.append(part("VC peak", NA, f"no finished VC run of {scene}"))
-    elif data.unusable([vc]):
-        parts.append(part("VC peak", NA, data.unusable([vc])))
+    elif bad := data.unusable([vc]):
+        parts.append(part("VC peak", NA, bad))
     else:
         df = data.series(vc)
         t, ek = df["time"].to_numpy(), df["kinetic_energy"].to_numpy()
@@ -332,8 +330,8 @@ def claim5(data, cfg):
     mp, vc = (compared_run(data.plan, scene, m) for m in (MP, VC))
     if none is None or data.series(none) is None:
         return [part("late time", NA, f"no finished none run of {scene}")]
-    if data.unusable([none]):
-        return [part("late time", NA, data.unusable([none]))]
+    if bad := data.unusable([none]):
+        return [part("late time", NA, bad)]
     start, e0, _ = _late(data.series(none), c["late_fraction"])
     if start < c["min_late_start"]:
         return [part("late time", NA, f"the late window starts at {fmt(start)} s, before "
@@ -341,8 +339,8 @@ def claim5(data, cfg):
     parts = []
     if mp is None or data.series(mp) is None:
         parts.append(part("MP equilibrium", NA, "no finished MP run"))
-    elif data.unusable([mp]):
-        parts.append(part(f"{mp.label} equilibrium", NA, data.unusable([mp])))
+    elif bad := data.unusable([mp]):
+        parts.append(part(f"{mp.label} equilibrium", NA, bad))
     else:
         _, em, sm = _late(data.series(mp), c["late_fraction"])
         ok = em >= c["equilibrium_ratio"] * e0 and math.isfinite(sm) and \
@@ -353,8 +351,8 @@ def claim5(data, cfg):
                           f"(needs ≥ {c['equilibrium_slope']:g})" + data.note(mp)))
     if vc is None or data.series(vc) is None:
         parts.append(part("VC decays", NA, "no finished VC run"))
-    elif data.unusable([vc]):
-        parts.append(part(f"{vc.label} decays", NA, data.unusable([vc])))
+    elif bad := data.unusable([vc]):
+        parts.append(part(f"{vc.label} decays", NA, bad))
     else:
         _, ev, sv = _late(data.series(vc), c["late_fraction"])
         ok = ev <= c["rest_ratio"] * e0

@@ -47,16 +47,25 @@ def _tools(st):
     return curl, gather
 
 
+def _response(st, profile, delta_omega):
+    """½∇×(Σ g δω × x): the curl response of eqs. 9–10 to the field delta_omega."""
+    curl, gather = _tools(st)
+    v = np.zeros_like(st.v)
+    gather(delta_omega, profile == "free_vortex", v)
+    return 0.5 * curl(v)
+
+
+def _coefficient(field, wave, n):
+    """field's component along wave: (field·wave)/(wave·wave) over the n fluid particles."""
+    return float((field[:n] * wave[:n]).sum() / (wave[:n] * wave[:n]).sum())
+
+
 def curl_response(st, profile, wavenumber):
     """β of the mode cos(ky) ẑ (k = 2π m/L_y, m = wavenumber) for an eq. 10 profile."""
-    curl, gather = _tools(st)
     n = st.n
-    mode = np.cos(2 * math.pi * wavenumber / st.period[1] * st.x[:n, 1])
     dw = np.zeros_like(st.v)
-    dw[:n, 2] = mode
-    v = np.zeros_like(st.v)
-    gather(dw, profile == "free_vortex", v)
-    return float(0.5 * (curl(v)[:n, 2] * mode).sum() / (mode * mode).sum())
+    dw[:n, 2] = np.cos(2 * math.pi * wavenumber / st.period[1] * st.x[:n, 1])
+    return _coefficient(_response(st, profile, dw), dw, n)
 
 
 def mode_basis(st, m):
@@ -81,16 +90,12 @@ def response_matrix(st, profile, m):
     """(M, basis): the curl response ½∇×(Σ g δω × x) of eqs. 9–10 restricted to the plane waves
     of wavevector m (mode_basis). On a regular periodic lattice the response of such a wave
     holds only waves of the same k, so the eigenvalues of M are the β of every mode at k."""
-    curl, gather = _tools(st)
-    n = st.n
     basis = mode_basis(st, m)
     M = np.zeros((len(basis), len(basis)))
     for col, b in enumerate(basis):
-        v = np.zeros_like(st.v)
-        gather(b, profile == "free_vortex", v)
-        r = 0.5 * curl(v)
+        r = _response(st, profile, b)
         for row, e in enumerate(basis):
-            M[row, col] = float((r[:n] * e[:n]).sum() / (e[:n] * e[:n]).sum())
+            M[row, col] = _coefficient(r, e, st.n)
     return M, basis
 
 
