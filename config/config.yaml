@@ -60,7 +60,16 @@ renders:                  # pyvista off screen (Mesa EGL); placeholders with the
   zoom: 1.3               # after fitting the walls (or, without walls, the fluid) in the panel
   timeout: 600            # s for the render subprocess
 
+ensemble:                 # the claims' uncertainty: each setting the claims read runs this many
+  members: 5              # times, seed 0 as built and seeds 1-4 with every initial and emitted
+  perturbation: 1.0e-4    # fluid position moved by up to this × d per axis (seeded, bitwise
+  readings: [restore]     # reproducible); the VC readings whose runs get members
+
 checks:
+  resolution:             # claims 2-6 judged again at the ci scale (r = 0.5 m tunnel, 0.15 m
+    enabled: true         # blocks), one run per setting; a verdict that differs is flagged
+    scale: ci
+    overrides: {end_time: 4.0}           # as long as the study's runs (ci presets are shorter)
   identity:               # claim 1: VC α = 0 and MP ν_t = 0 against none, byte for byte
     enabled: true
     scene: dam_break

@@ -33,7 +33,12 @@ renders:
 figures:
   dpi: 150
 
+ensemble:                   # one run per setting: five members of each would take the
+  members: 1                # paper's scale ~5 times as long (the default study has them)
+
 checks:
+  resolution:               # the other resolution: the default scale (r = 0.25 m, 0.1 m)
+    scale: default
   radius:                   # the rigid-rotation loss at finer radii too
     scale: paper
     radii: [0.04, 0.02, 0.01]

@@ -9,15 +9,24 @@ class Diverged(Exception):
     """The run left the physical range; carries the reason."""
 
 
+# The speed bound is SPEED_FACTOR × v_ref. v_ref is the fastest a particle moves if it starts at
+# the scene's fastest speed and converts the whole height the scene spans into kinetic energy;
+# SSPH's fastest particle (a splash jet) reached 2.1 v_ref on the tunnel (47.6 m/s) and on the
+# blocks (31.7 m/s) and 1.0 v_ref on the dam break (default scale, measured): 3 leaves room for
+# every splash SSPH makes and stops a runaway before its rows leave the physical range far
+# behind (the former 10 v_ref let tunnel runs feed seconds of 40-190 m/s flow into the claims).
+SPEED_FACTOR = 3.0
+
+
 def reference_speed(st, emitter):
-    """v_ref = max(√(2|g|H), max initial speed, inflow speed), H the height the particles
-    (fluid and solids) span: the speed bound is a multiple of it."""
+    """v_ref = √(v0² + 2|g|H) (m/s), v0 the larger of the initial max |v| and the inflow
+    speed U, H the height the particles (fluid and solids) span; at least 10⁻³ m/s."""
     pts = np.concatenate([st.x[:st.n], st.xb]) if len(st.xb) else st.x[:st.n]
     g = float(np.linalg.norm(st.gravity))
     H = float(np.ptp(pts[:, 1])) if len(pts) else 0.0
     v0 = float(np.sqrt((st.v[:st.n] ** 2).sum(axis=1).max())) if st.n else 0.0
     u = emitter.speed if emitter else 0.0
-    return max(math.sqrt(2 * g * H), v0, u, 1e-3)
+    return max(math.sqrt(max(v0, u) ** 2 + 2 * g * H), 1e-3)
 
 
 def fluid_domain(st, removal):

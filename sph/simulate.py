@@ -66,7 +66,8 @@ class Simulation:
         self.scene = scene
         built = build_scene(scene)
         r = scene["particle_radius"]
-        self.emitter = Emitter(scene["emitter"], 2 * r) if scene["emitter"]["enabled"] else None
+        self.emitter = Emitter(scene["emitter"], 2 * r, scene["seed"], scene["perturbation"]) \
+            if scene["emitter"]["enabled"] else None
         extra = self.emitter.capacity(scene["end_time"]) if self.emitter else 0
         self.st = State(scene, built, capacity=len(built["x"]) + extra)
         rb = scene["removal_box"]
@@ -88,8 +89,8 @@ class Simulation:
         self.n_removed = 0
         self.falling.update(self.st, 0.0)
         emit(self)
-        self.speed_limit = scene["speed_limit"] or 10.0 * guards.reference_speed(self.st,
-                                                                                self.emitter)
+        self.speed_limit = scene["speed_limit"] or \
+            guards.SPEED_FACTOR * guards.reference_speed(self.st, self.emitter)
         self.domain = guards.fluid_domain(self.st, self.removal)
         self.neighbor_search()
         self.compute_density()

@@ -82,16 +82,17 @@ def checkpoint_time(path):
         return json.loads(z["meta"].tobytes().decode())["time"]
 
 
-CASES = [  # scene, method, end time (s), kill after (s): emitter + removal, falling solids
-    ("hemisphere_tunnel", "mp", "1.0", 0.3),
-    ("falling_blocks", "vc", "1.0", 0.2),
+CASES = [  # scene, method, end time (s), kill after (s), seed: emitter + removal, falling
+    ("hemisphere_tunnel", "mp", "1.0", 0.3, 0),      # solids, an ensemble member (its emitted
+    ("falling_blocks", "vc", "1.0", 0.2, 0),         # layers' offsets drawn by layer index)
+    ("hemisphere_tunnel", "vc", "1.0", 0.3, 3),
 ]
 
 
-@pytest.mark.parametrize("scene,method,end,kill_at", CASES)
-def test_sigkill_then_resume_is_byte_identical(tmp_path, scene, method, end, kill_at):
-    common = [scene, "--method", method, "--set", "scale=ci", "--set", f"end_time={end}",
-              "--quiet", "--threads", "1"]
+@pytest.mark.parametrize("scene,method,end,kill_at,seed", CASES)
+def test_sigkill_then_resume_is_byte_identical(tmp_path, scene, method, end, kill_at, seed):
+    common = [scene, "--method", method, "--set", "scale=ci", "--set", f"seed={seed}",
+              "--set", f"end_time={end}", "--quiet", "--threads", "1"]
     ref, cut = tmp_path / "ref", tmp_path / "cut"
     r = sph("run", *common, "--out", str(ref))
     assert r.returncode == 0, r.stderr

@@ -7,7 +7,8 @@ import pandas as pd
 import pytest
 
 from sph.scenes import load_scene
-from sph.scenes.build import WALL_GAP
+from sph.scenes.build import WALL_GAP, build_scene
+from sph.scenes.emitter import Emitter
 from sph.runner import run
 from sph.boundary.openings import emit
 from sph.simulate import Simulation
@@ -150,3 +151,34 @@ def test_emitted_layers_start_at_the_inflow_speed():
     assert st.n - n0 == 3 * len(e.layer)
     np.testing.assert_array_equal(st.v[new], np.tile([e.speed, 0.0, 0.0], (st.n - n0, 1)))
     assert np.all(st.x[new, 0] >= e.layer[0, 0] - 1e-12)
+
+
+@pytest.mark.parametrize("scene_name", ["falling_blocks", "hemisphere_tunnel"])
+def test_ensemble_member_moves_each_particle_by_at_most_its_bound(scene_name):
+    """seed > 0: every initial and emitted fluid particle sits within perturbation·d of the
+    seed-0 lattice (per axis), offset in every member, the same for the same seed, other for
+    another; the draws are centred (mean offset ≪ the bound)."""
+    def first(seed, amp=1e-3):
+        scene = load_scene(scene_name, [("scale", "ci"), ("end_time", 0.1), ("seed", seed),
+                                        ("perturbation", amp)])
+        d = 2 * scene["particle_radius"]
+        x = [build_scene(scene)["x"]]
+        if scene["emitter"]["enabled"]:
+            e = Emitter(scene["emitter"], d, seed, amp)
+            x += [e.positions(k) for k in range(3)]           # layers 0-2
+        return np.concatenate(x), d
+
+    x0, d = first(0)
+    x1, _ = first(1)
+    x1b, _ = first(1)
+    x2, _ = first(2)
+    assert len(x0) == len(x1) > 100
+    off = x1 - x0
+    assert np.abs(off).max() <= 1e-3 * d * (1 + 1e-9)
+    assert np.abs(off).max() >= 0.9e-3 * d                    # uses the whole bound
+    assert np.all(np.abs(off).max(axis=1) > 0)                # no particle left on the lattice
+    assert np.abs(off.mean(axis=0)).max() <= 1e-3 * d * 5 / math.sqrt(len(off))
+    np.testing.assert_array_equal(x1, x1b)
+    assert not np.array_equal(x1, x2)
+    x_none, _ = first(4, amp=0.0)
+    np.testing.assert_array_equal(x_none, x0)

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from sph.study.claims import FAILS, HOLDS, NA, evaluate
+from sph.study.claims import FAILS, HOLDS, INCONCLUSIVE, NA, evaluate
 from sph.study.plan import validate_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -108,7 +108,9 @@ def test_claim2_needs_roughness_to_grow_too(plan, tmp_path):
     c = verdicts(plan, tmp_path, enstrophy=grows, roughness=rough_grows, radius_loss=lambda r: r)[2]
     assert c["verdict"] == HOLDS and "roughness" in c["evidence"], c["evidence"]
     c = verdicts(plan, tmp_path, enstrophy=grows, roughness=rough_falls, radius_loss=lambda r: r)[2]
-    assert c["verdict"] == FAILS and "roughness does not rise" in c["evidence"], c["evidence"]
+    parts = {p["name"].split(" (")[0]: p for p in c["parts"]}
+    assert c["verdict"] == FAILS and parts["VC roughness rises"]["verdict"] == FAILS and \
+        parts["VC enstrophy rises"]["verdict"] == HOLDS, c["evidence"]
 
 
 def test_claim3_equally_violent(plan, tmp_path):
@@ -141,10 +143,12 @@ def test_claim7_loss_grows_with_radius(plan, tmp_path):
 
 # --- runs that blew up are not data ---------------------------------------------------------
 
-def _divergence_at(scene, method, alpha_or_nu, t_div):
-    """diverged(run) for tables(): the one run of scene, method and primary value blows up."""
-    return lambda run: t_div if (run.group == "study" and run.scene == scene
-                                 and run.method == method and param(run) == alpha_or_nu) else None
+def _divergence_at(scene, method, alpha_or_nu, t_div, seeds=None):
+    """diverged(run) for tables(): the runs of scene, method and primary value blow up, every
+    ensemble member of them (seeds=None) or those of the given seeds."""
+    return lambda run: t_div if (run.group in ("study", "members") and run.scene == scene
+                                 and run.method == method and param(run) == alpha_or_nu
+                                 and (seeds is None or run.seed in seeds)) else None
 
 
 def test_a_diverged_grid_run_never_enters_claim2s_average(plan, tmp_path):
@@ -169,7 +173,8 @@ def test_a_diverged_compared_run_leaves_claims_3_to_5_not_measurable(plan, tmp_p
     """The compared VC run blows up on both scenes: claim 3's ratio and VC's parts of claims
     4 and 5 are not measurable (never 'holds' from a runaway mean), MP's are judged."""
     compare = plan.config["figures"]["compare"]["velocity_correction"]
-    vc_compared = lambda run: 2.5 if (run.group == "study" and run.method == "velocity_correction"
+    vc_compared = lambda run: 2.5 if (run.group in ("study", "members")
+                                      and run.method == "velocity_correction"
                                       and all(run.params.get(k) == v for k, v in compare.items())) \
         else None
     late_high = lambda run, t: (5.0 if run.method != "none" else 1.0) * np.exp(-0.01 * t)
@@ -294,3 +299,79 @@ def test_claim5_mp_equilibrium_and_vc_decay(plan, tmp_path):
                  radius_loss=lambda r: r)[5]
     vc = by_method(c)["VC"]
     assert vc["verdict"] == FAILS, vc
+
+
+# --- ensembles: a verdict must survive a perturbation of the initial state ------------------
+
+def _blocks_energy(mp_factor):
+    """kinetic(run, t): on the blocks SSPH's curve, VC at ×1.05 and MP at mp_factor(run)."""
+    def kinetic(run, t):
+        base = 0.1 + np.exp(-((t - 1.6) / 0.3) ** 2)
+        factor = {"none": 1.0, "velocity_correction": 1.05}.get(run.method) or mp_factor(run)
+        return base * factor
+    return kinetic
+
+
+def test_a_spread_that_straddles_the_threshold_is_inconclusive(plan, tmp_path):
+    """MP's time-mean E_kin at ×0.97, 0.99, 1.01, 1.03, 1.05 SSPH's over the five members
+    (each member against the SSPH run of its own seed): claim 4's MP part is inconclusive,
+    its median ×1.01 and spread 0.97–1.05 reported; all five at ×1.01–1.09: holds; all at
+    ×0.91–0.99: does not hold."""
+    assert max(len(v) for v in plan.members.values()) == 4
+    for shift, want in ((0.97, INCONCLUSIVE), (1.01, HOLDS), (0.91, FAILS)):
+        c = verdicts(plan, tmp_path / str(shift), radius_loss=lambda r: r,
+                     kinetic=_blocks_energy(lambda run: shift + 0.02 * run.seed))[4]
+        mp = by_method(c)["MP"]
+        assert mp["verdict"] == want and mp["members"] == 5 and mp["measured"] == 5, mp
+        assert mp["value"]["min"] == pytest.approx(shift, rel=1e-9)
+        assert mp["value"]["max"] == pytest.approx(shift + 0.08, rel=1e-9)
+        assert mp["value"]["median"] == pytest.approx(shift + 0.04, rel=1e-9)
+        assert c["verdict"] == want, c["evidence"]         # VC's parts hold throughout
+
+
+def test_a_diverged_member_never_enters_the_spread(plan, tmp_path):
+    """Member 2 of the compared VC run on the blocks blows up at 2.5 s (its runaway mean would
+    be far above SSPH's): VC's part of claim 4 is judged on the other four (×1.05 each), its
+    spread is theirs, and the evidence names the diverged member. Three of five diverged
+    leave fewer than half measured: not measurable."""
+    blocks = plan.config["figures"]["blocks_scene"]
+    kinetic = _blocks_energy(lambda run: 1.05)
+    c = verdicts(plan, tmp_path / "one", radius_loss=lambda r: r, kinetic=kinetic,
+                 diverged=_divergence_at(blocks, "velocity_correction", 0.4, 2.5, seeds={2}))[4]
+    vc = [p for p in c["parts"] if p["name"].startswith("VC") and "SSPH" in p["name"]][0]
+    assert vc["verdict"] == HOLDS and vc["members"] == 5 and vc["measured"] == 4, vc
+    assert vc["value"]["max"] == pytest.approx(1.05, rel=1e-9), vc["value"]
+    assert "1 not measured" in vc["evidence"] and "diverged at t = 2.5 s" in vc["evidence"]
+    c = verdicts(plan, tmp_path / "three", radius_loss=lambda r: r, kinetic=kinetic,
+                 diverged=_divergence_at(blocks, "velocity_correction", 0.4, 2.5,
+                                         seeds={0, 1, 3}))[4]
+    vc = [p for p in c["parts"] if p["name"].startswith("VC") and "SSPH" in p["name"]][0]
+    assert vc["verdict"] == NA and vc["measured"] == 2, vc
+    assert c["verdict"] == NA
+
+
+def test_members_disagreeing_on_a_series_make_claim2_inconclusive(plan, tmp_path):
+    """Claim 2 pairs member k of every grid run (the same seed): enstrophy rising with α in
+    members 0-3 and falling in member 4 is inconclusive, not holds."""
+    tunnel = plan.config["figures"]["tunnel_scene"]
+    ens = lambda run, t: 1.0 + (param(run) if run.seed < 4 or run.scene != tunnel
+                                else -0.5 * param(run)) + 0 * t
+    c = verdicts(plan, tmp_path, enstrophy=ens, radius_loss=lambda r: r)[2]
+    parts = {p["name"].split(" (")[0]: p for p in c["parts"]}
+    assert parts["VC enstrophy rises"]["verdict"] == INCONCLUSIVE, parts
+    assert parts["VC enstrophy rises"]["holds"] == 4
+    assert c["verdict"] == INCONCLUSIVE
+
+
+def test_the_other_resolution_is_judged_and_a_flip_is_flagged(plan, tmp_path):
+    """The coarse runs (checks.resolution) are judged as a study of their own: enstrophy that
+    rises with α and ν_t at the study's resolution and falls at the coarse one gives claim 2
+    'holds' with the other resolution 'does not hold', flagged as differing."""
+    ens = lambda run, t: 1.0 + (param(run) if run.group != "coarse" else -0.5 * param(run)) + 0 * t
+    c = verdicts(plan, tmp_path, enstrophy=ens, radius_loss=lambda r: r)[2]
+    entry = c["readings"][0]
+    assert entry["verdict"] == HOLDS
+    other = entry["other_resolution"]
+    assert other["verdict"] == FAILS and other["differs"] and other["scale"] == "ci", other
+    assert all(p["members"] == 1 for p in other["parts"])
+    assert all(path.startswith("checks/coarse/") for p in other["parts"] for path in p["runs"])

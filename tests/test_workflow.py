@@ -337,12 +337,15 @@ def test_surface_roughness_matches_naive():
 
 
 # default: 2 scenes × (none + 3 VC × 2 readings + 3 MP) + the literal profile + MP without
-# wall terms + 3 identity + 3 radius runs = 28; paper: the paper's experiments, 2 scenes ×
-# (none + 3 VC in one reading + 3 MP) + the literal profile + 3 + 3 = 21. Both add the small
-# trade-off sweep, (none + 2 VC × 2 starts of ω + MP) × (2 + 1) settings on Taylor–Green and
-# on the cylinder, (none + 2 VC + MP) × (1 + 1) on the column at rest = 44, and the small
-# extremes, (none + 8 VC + 2 MP) × 2 CFL factors = 22.
-@pytest.mark.parametrize("configfile, simulations", [(None, 94), ("config/paper.yaml", 87)])
+# wall terms = 22 study runs, the same 22 at the other resolution, 4 ensemble members of
+# each setting the claims read under the restore reading (tunnel: none + 3 VC + 3 MP; blocks:
+# none + VC + MP) = 40, + 3 identity + 3 radius runs = 90; paper: the paper's experiments,
+# 2 scenes × (none + 3 VC in one reading + 3 MP) + the literal profile = 15, the same 15 at
+# the default scale, no members, + 3 + 3 = 36. Both add the small trade-off sweep, (none +
+# 2 VC × 2 starts of ω + MP) × (2 + 1) settings on Taylor–Green and on the cylinder, (none +
+# 2 VC + MP) × (1 + 1) on the column at rest = 44, and the small extremes, (none + 8 VC +
+# 2 MP) × 2 CFL factors = 22.
+@pytest.mark.parametrize("configfile, simulations", [(None, 156), ("config/paper.yaml", 102)])
 def test_default_and_paper_studies_plan(tmp_path, configfile, simulations):
     args = ["--cores", "2", "-n"] + (["--configfile", str(ROOT / configfile)] if configfile else [])
     res = snakemake(tmp_path, *args)
@@ -359,7 +362,8 @@ def _blocks_plan():
     from sph.study.plan import validate_config
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     update_config(cfg, {"scenes": [{"name": "falling_blocks"}], "extra_runs": [],
-                        "checks": {"identity": {"enabled": False},
+                        "ensemble": {"members": 1},
+                        "checks": {"identity": {"enabled": False}, "resolution": {"enabled": False},
                                    "radius": {"enabled": False}}})
     return validate_config(cfg, check=False)
 
@@ -467,11 +471,12 @@ def test_a_fourth_method_is_one_module_and_one_registration(tmp_path):
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-5000:]
     runs = pd.read_csv(work / "results" / "tables" / "runs.csv")
     vd = runs[runs["method"] == "velocity_damping"]
-    assert set(vd["group"]) == {"study", "identity"}
+    assert set(vd["group"]) == {"study", "members", "coarse", "identity"}
     assert (vd["status"] == "completed").all()
     assert "VD β=0.02" in set(vd["label"])
     energy = pd.read_csv(work / "results" / "tables" / "energy.csv")
-    ke = energy[(energy["label"] == "VD β=0.02")]["kinetic_energy"].to_numpy()
+    ke = energy[(energy["label"] == "VD β=0.02")
+                & (energy["group"] == "study")]["kinetic_energy"].to_numpy()
     ke0 = energy[(energy["method"] == "none") & (energy["scene"] == "dam_break")
                  & (energy["group"] == "study")]["kinetic_energy"].to_numpy()
     assert len(ke) == len(ke0) and ke[-1] < ke0[-1]           # damping removes energy

@@ -25,11 +25,11 @@ def emit(sim):
     if sim.emitter is None:
         return
     st, e = sim.st, sim.emitter
-    for t_k in e.due(st.time):
+    for layer, t_k in e.due(st.time):
         lo, k = st.n, len(e.layer)
         if lo + k > st.capacity:
             raise Diverged(f"emitter capacity {st.capacity} exceeded")
-        st.x[lo:lo + k] = e.layer
+        st.x[lo:lo + k] = e.positions(layer)
         st.x[lo:lo + k, 0] += e.speed * (st.time - t_k)
         st.v[lo:lo + k] = 0.0
         st.v[lo:lo + k, 0] = e.speed

@@ -44,6 +44,16 @@ def fluid_lattice(block, d):
     return p[keep]
 
 
+def perturbation(seed, stream, n, amplitude, spacing):
+    """Seeded offsets (n×3, m) of ensemble member `seed`: each component uniform in
+    [−amplitude·d, amplitude·d). Stream 0 is the initial fluid, stream k + 1 the emitter's
+    layer k, so a member is the same whatever the run's checkpoints. Seed 0: none (zeros)."""
+    if seed == 0 or amplitude == 0.0 or n == 0:
+        return np.zeros((n, 3))
+    rng = np.random.default_rng([seed, stream])
+    return rng.uniform(-amplitude * spacing, amplitude * spacing, size=(n, 3))
+
+
 def taylor_green_velocity(x, amplitude, period, viscosity=0.0, time=0.0):
     """The Taylor–Green vortex at x (n×3, m/s): U e^(−2νk²t) (sin kx cos ky, −cos kx sin ky, 0),
     k = 2π/L; an exact Navier–Stokes solution (the scene's start at t = 0, its answer later)."""
@@ -77,6 +87,7 @@ def build_scene(scene):
     v = np.concatenate(vs) if vs else np.zeros((0, 3))
     if len(x) == 0 and not scene["emitter"]["enabled"]:
         raise ConfigError("fluid_blocks: the blocks hold no fluid particle at this particle_radius")
+    x += perturbation(scene["seed"], 0, len(x), scene["perturbation"], d)
     initial_velocity(scene, x, v)
     pts, body, gamma = [], [], []
     for n, shape in enumerate(scene["boundaries"]):

@@ -4,12 +4,14 @@ import math
 import numpy as np
 
 from ..jit import pnjit, prange
+from .build import perturbation
 
 
 class Emitter:
     """Layers on a regular grid at spacing d over the window, one every d/U seconds."""
 
-    def __init__(self, table, spacing):
+    def __init__(self, table, spacing, seed=0, amplitude=0.0):
+        self.seed, self.amplitude = seed, amplitude
         self.origin = np.array(table["origin"])
         self.speed = table["speed"]
         self.d = spacing
@@ -35,11 +37,15 @@ class Emitter:
         return (int(math.floor(end_time / self.period)) + 2) * len(self.layer)
 
     def due(self, t):
-        """Emission times of the layers due by time t (layer k at k·d/U, k = 0, 1, ...)."""
+        """[(k, emission time)] of the layers due by time t (layer k at k·d/U, k = 0, 1, ...)."""
         k_end = int(math.floor(t / self.period + 1e-9)) + 1
-        times = [k * self.period for k in range(self.emitted_layers, k_end)]
+        due = [(k, k * self.period) for k in range(self.emitted_layers, k_end)]
         self.emitted_layers = max(self.emitted_layers, k_end)
-        return times
+        return due
+
+    def positions(self, k):
+        """Layer k's particles at emission: the window's grid, moved by the member's offsets."""
+        return self.layer + perturbation(self.seed, k + 1, len(self.layer), self.amplitude, self.d)
 
 
 @pnjit

@@ -57,9 +57,14 @@ def scene_schema(method=None):
                              lo_open=True, hi=1),
         "fixed_time_step": Key("float", 0.0, "if > 0, use this Δt and ignore CFL and limits", "s",
                                lo=0, hi=1),
-        "speed_limit": Key("float", 0.0, "speed that counts as divergence (0: 10·v_ref of the scene)",
+        "speed_limit": Key("float", 0.0, "speed that counts as divergence (0: 3·v_ref, v_ref = √(v0² + 2|g|H) "
+                             "of the scene: docs/methods.md §1.9)",
                            "m/s", lo=0),
-        "seed": Key("int", 0, "random seed (reserved; the engine draws no random numbers)", lo=0),
+        "seed": Key("int", 0, "ensemble member: > 0 moves every initial and every emitted fluid "
+                    "particle by a seeded uniform draw of at most `perturbation`·d per axis "
+                    "(0: the lattice as built)", lo=0, hi=2**31 - 1),
+        "perturbation": Key("float", 1e-4, "the members' largest position offset per axis, as a "
+                            "fraction of the spacing d (with seed > 0)", "", lo=0, hi=0.1),
         "solver": SOLVER,
         "frames": {
             "fps": Key("float", 0.0, "particle frames (.vtp) per simulated second (0: none)", "1/s",

@@ -1,13 +1,20 @@
 """The paper's claims (docs/methods.md §6), each judged from the study's numbers.
 
-Every claim gets a verdict — holds, does not hold, not measurable — and the numbers it rests
-on. The thresholds are the config's `claims` table (defaults in sph.study.config_schema). A claim
-made of several parts does not hold if any measured part fails, and is not measurable if a
-part could not be measured and none failed.
+Every claim gets a verdict — holds, does not hold, inconclusive, not measurable — and the
+numbers it rests on. Each part of a claim compares one number with a threshold (the config's
+`claims` table, defaults in sph.study.config_schema), once per ensemble member: member k of
+every setting starts from the same seeded perturbation (seed k), so a claim is judged on k
+matched sets of runs. A part holds (does not hold) only if every measured member holds (does
+not); members that disagree make it inconclusive; a member whose run diverged or did not
+finish is not measured, and fewer than half the members measured make the part not
+measurable. A claim of several parts does not hold if a part does not hold, and is otherwise
+inconclusive, then not measurable, if a part is. The claims are judged again, one run per
+setting, at the other resolution (checks.resolution).
 """
 import copy
 import dataclasses
 import math
+import statistics
 from pathlib import Path
 
 import numpy as np
@@ -18,23 +25,82 @@ from .plan import compared_run, fmt_value, param_value, grid_series, label_of, p
 # the paper's claims 3-6 are about these two methods (registry names)
 MP, VC = "micropolar", "velocity_correction"
 
-HOLDS, FAILS, NA = "holds", "does not hold", "not measurable"
-
+HOLDS, FAILS, INCONCLUSIVE, NA = "holds", "does not hold", "inconclusive", "not measurable"
 
 
 def combine(parts):
     verdicts = [p["verdict"] for p in parts]
     if not parts:
         return NA
-    if FAILS in verdicts:
-        return FAILS
-    if NA in verdicts:
-        return NA
+    for v in (FAILS, INCONCLUSIVE, NA):
+        if v in verdicts:
+            return v
     return HOLDS
 
 
-def part(name, verdict, evidence):
-    return {"name": name, "verdict": verdict, "evidence": evidence}
+def part(name, verdict, evidence, value=None, runs=(), measure=""):
+    """One part of a claim: its verdict, the evidence text, the number compared with the
+    threshold (value; measure names it and the test) and the runs it was read from."""
+    if value is not None and not math.isfinite(value):
+        value = None
+    runs = [r for r in runs if r is not None]
+    return {"name": name, "verdict": verdict, "evidence": evidence, "value": value,
+            "measure": measure, "runs": [r.path for r in runs],
+            "labels": {r.path: f"{r.scene} {r.label}" for r in runs}}
+
+
+def ensemble_part(members):
+    """One part judged over its members (the same part from each member's runs, seed 0
+    first; members that read the same runs counted once)."""
+    seen, ps = set(), []
+    for p in members:
+        key = tuple(p["runs"])
+        if key not in seen:
+            seen.add(key)
+            ps.append(p)
+    first, n = ps[0], len(ps)
+    measured = [p for p in ps if p["verdict"] in (HOLDS, FAILS)]
+    holds = sum(p["verdict"] == HOLDS for p in measured)
+    if len(measured) < (n + 1) // 2 or not measured:
+        verdict = NA
+    else:
+        verdict = HOLDS if holds == len(measured) else FAILS if holds == 0 else INCONCLUSIVE
+    vals = sorted(p["value"] for p in measured if p["value"] is not None)
+    measure = next((p["measure"] for p in measured if p["measure"]), first["measure"])
+    out = {**first, "verdict": verdict, "measure": measure, "members": n, "measured": len(measured),
+           "holds": holds, "value": None}
+    if vals:
+        out["value"] = {"median": statistics.median(vals), "min": vals[0], "max": vals[-1]}
+    out["seed0"] = first["evidence"]
+    if n > 1:
+        tally = f"{n} members: {holds} hold, {len(measured) - holds} do not"
+        na = [p for p in ps if p["verdict"] not in (HOLDS, FAILS)]
+        if na:
+            reasons = list(dict.fromkeys(p["evidence"] for p in na))
+            tally += f", {len(na)} not measured ({'; '.join(reasons[:2])}" + \
+                (f"; and {len(reasons) - 2} more" if len(reasons) > 2 else "") + ")"
+        common = [path for path in first["runs"] if all(path in p["runs"] for p in ps)]
+        if common:
+            names = [first["labels"][path] for path in common]
+            tally += "; the same run in every member: " + ", ".join(names[:3]) + \
+                (f" and {len(names) - 3} more" if len(names) > 3 else "")
+        out["tally"] = tally
+        spread = (f"; {measure or 'value'} median {fmt(out['value']['median'])} (min "
+                  f"{fmt(vals[0])}, max {fmt(vals[-1])})") if vals else ""
+        out["evidence"] = f"{first['evidence']} [seed 0] — {tally}{spread}"
+    return out
+
+
+def aggregate(per_member):
+    """[[part, ...] per member] -> the parts judged over the members, in first-seen order."""
+    names, by = [], {}
+    for parts in per_member:
+        for p in parts:
+            if p["name"] not in by:
+                names.append(p["name"])
+                by[p["name"]] = []
+            by[p["name"]].append(p)
+    return [ensemble_part(by[name]) for name in names]
 
 
 class Data:
@@ -47,6 +113,12 @@ class Data:
                      and r["path"]}
         self.surface = {p: g.sort_values("time") for p, g in surface.groupby("path")} \
             if len(surface) else {}
+
+    def view(self, plan):
+        """The same tables read through another view of the plan (a member, the coarse runs)."""
+        other = copy.copy(self)
+        other.plan = plan
+        return other
 
     def status(self, run):
         return self.runs.get(run.path, {}).get("status", "missing") if run else "not planned"
@@ -94,6 +166,12 @@ def monotone(values):
     return all(b > a for a, b in zip(values, values[1:]))
 
 
+def smallest_rise(values):
+    """min of consecutive ratios b/a (> 1 exactly when the positive values rise)."""
+    ratios = [b / a if a > 0 else math.nan for a, b in zip(values, values[1:])]
+    return min(ratios) if ratios and all(math.isfinite(r) for r in ratios) else math.nan
+
+
 def fmt(x, digits=3):
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "n/a"
@@ -114,36 +192,58 @@ def vc_readings(plan):
     return sorted(found, key=lambda x: (x != compared, found.index(x)))
 
 
-def _judge(plan, energy, runs, surface, results):
-    data = Data(plan, energy, runs, surface, results)
-    return [c.judge(data, plan.config) for c in CLAIMS]
+def member_count(plan):
+    """The number of ensemble members (1 without an ensemble)."""
+    return 1 + max((len(v) for v in plan.members.values()), default=0)
+
+
+def _judge_claim(claim, data, plan, members):
+    """A claim's parts over the members of the plan's view."""
+    return aggregate([claim.judge(data.view(plan.view(member=k, study_group=plan.study_group)),
+                                  plan.config) for k in range(members)])
 
 
 def evaluate(plan, energy, runs, surface, results):
     """Every claim, judged once per reading of eq. 8 that the study ran (the VC runs of
-    figures, grids and claims 2–5 are then those of that reading); the top-level verdict is
-    the compared reading's (figures.compare)."""
-    per_reading = []
-    for reading in vc_readings(plan):
-        p = plan
-        if reading is not None:
-            cfg = copy.deepcopy(plan.config)
-            cfg["figures"]["compare"].setdefault(VC, {})["reading"] = reading
-            p = dataclasses.replace(plan, config=cfg)
-        per_reading.append((reading, _judge(p, energy, runs, surface, results)))
+    figures, grids and claims 2–5 are then those of that reading), over the ensemble's
+    members, and again at the other resolution (checks.resolution: one run per setting);
+    the top-level verdict is the compared reading's (figures.compare)."""
+    data = Data(plan, energy, runs, surface, results)
+    members = member_count(plan)
+    coarse = plan.config["checks"]["resolution"]["enabled"] and bool(plan.group("coarse"))
     out = []
-    for n, claim in enumerate(CLAIMS):
+    for claim in CLAIMS:
         entries = []
-        for reading, judged in per_reading:
-            parts = judged[n]
-            entries.append({"reading": reading, "verdict": combine(parts), "parts": parts,
-                            "evidence": "; ".join(f"{p['name']}: {p['evidence']}"
-                                                  for p in parts)})
+        for reading in vc_readings(plan):
+            p = plan
+            if reading is not None:
+                cfg = copy.deepcopy(plan.config)
+                cfg["figures"]["compare"].setdefault(VC, {})["reading"] = reading
+                p = dataclasses.replace(plan, config=cfg)
+            parts = _judge_claim(claim, data, p, members)
+            entry = {"reading": reading, "verdict": combine(parts), "parts": parts,
+                     "evidence": "; ".join(f"{q['name']}: {q['evidence']}" for q in parts)}
+            if claim.resolved:
+                other = _judge_claim(claim, data, p.view(study_group="coarse"), 1) if coarse else []
+                entry["other_resolution"] = resolution_entry(entry["verdict"], other, plan)
+            entries.append(entry)
         first = entries[0]
         out.append({"id": claim.id, "claim": claim.text, "figure": claim.see,
                     "verdict": first["verdict"], "parts": first["parts"],
                     "evidence": first["evidence"], "readings": entries})
     return out
+
+
+def resolution_entry(verdict, parts, plan):
+    """The other resolution's verdict of a claim, and whether it differs from the study's."""
+    if not parts:
+        return {"verdict": NA, "parts": [], "scale": None, "differs": False,
+                "evidence": "checks.resolution is disabled"}
+    other = combine(parts)
+    decided = (HOLDS, FAILS)
+    return {"verdict": other, "parts": parts, "scale": plan.config["checks"]["resolution"]["scale"],
+            "differs": verdict in decided and other in decided and other != verdict,
+            "evidence": "; ".join(f"{q['name']}: {q['evidence']}" for q in parts)}
 
 
 # --- 1: identity ---------------------------------------------------------------------------
@@ -161,21 +261,23 @@ def claim1(data, cfg):
         run = plan.find("identity", idc["scene"], method, **{key: 0.0})
         if run is None or base is None or data.status(run) == "missing" or \
                 data.status(base) == "missing":
-            parts.append(part(name, NA, f"{label_of(method)} not run in this build"))
+            parts.append(part(name, NA, f"{label_of(method)} not run in this build",
+                              runs=[base, run]))
             continue
         a = (data.results / base.path / "energy.csv").read_bytes()
         b = (data.results / run.path / "energy.csv").read_bytes()
         if a == b:
             n = len(a.splitlines()) - 1
             parts.append(part(name, HOLDS, f"energy.csv identical byte for byte to none's "
-                                           f"({n} rows, {idc['scene']})"))
+                                           f"({n} rows, {idc['scene']})", runs=[base, run]))
         else:
             ea, eb = data.series(base), data.series(run)
             k = min(len(ea), len(eb))
             ka, kb = ea["kinetic_energy"].to_numpy()[:k], eb["kinetic_energy"].to_numpy()[:k]
             rel = float(np.max(np.abs(ka - kb)) / max(np.max(np.abs(ka)), 1e-300))
             parts.append(part(name, FAILS, f"energy.csv differs from none's; max |ΔE_kin| / "
-                                           f"max E_kin = {fmt(rel)}"))
+                                           f"max E_kin = {fmt(rel)}", rel, [base, run],
+                              "max |ΔE_kin| / max E_kin"))
     return parts
 
 
@@ -197,6 +299,9 @@ def _window_metrics(data, run, start_frac):
     return ens, rough
 
 
+RISE = "smallest step ratio (rises: > 1)"
+
+
 def claim2(data, cfg):
     scene = cfg["figures"]["tunnel_scene"]
     w = cfg["claims"]["window_start"]
@@ -204,39 +309,46 @@ def claim2(data, cfg):
     for method in swept_methods():
         key, sym = primary_of(method)
         series = grid_series(data.plan, scene, method)
+        runs = [r for _, r in series]
         series = [(v, r) for v, r in series if data.series(r) is not None]
-        name = f"{label_of(method)} ({scene})"
+        name = f"{label_of(method)} enstrophy rises ({scene})"
+        framed = any(r.path in data.surface for r in runs)
+        rough_name = f"{label_of(method)} roughness rises ({scene})"
+
+        def na(why):
+            parts.append(part(name, NA, why, runs=runs))
+            if framed:
+                parts.append(part(rough_name, NA, why, runs=runs))
         if len(series) < 2 or all(v == 0 for v, _ in series):
-            parts.append(part(name, NA, f"fewer than two {label_of(method)} runs with "
-                                        f"{sym} ≥ 0 finished"))
+            na(f"fewer than two {label_of(method)} runs with {sym} ≥ 0 finished")
             continue
         if bad := data.unusable(r for _, r in series):
-            parts.append(part(name, NA, bad))
+            na(bad)
             continue
         m = [_window_metrics(data, r, w) for _, r in series]
         vals = ", ".join(fmt_value(v) for v, _ in series)
         ens = [a for a, _ in m]
-        if not all(math.isfinite(x) for x in ens):
-            parts.append(part(name, NA, f"{sym} = {vals}: no enstrophy rows for t ≥ {w:g}·T in "
-                                        + ", ".join(r.label for (_, r), x in zip(series, ens)
-                                                    if not math.isfinite(x))))
-            continue
-        ok_e = monotone(ens)
-        ev = f"{sym} = {vals}: ½⟨|∇×v|²⟩ for t ≥ {w:g}·T = " + ", ".join(fmt(x) for x in ens) \
-             + " 1/s²"
         notes = "".join(data.note(r) for _, r in series)
+        if not all(math.isfinite(x) for x in ens):
+            na(f"{sym} = {vals}: no enstrophy rows for t ≥ {w:g}·T in "
+               + ", ".join(r.label for (_, r), x in zip(series, ens) if not math.isfinite(x)))
+            continue
+        parts.append(part(name, HOLDS if monotone(ens) else FAILS,
+                          f"{sym} = {vals}: ½⟨|∇×v|²⟩ for t ≥ {w:g}·T = "
+                          + ", ".join(fmt(x) for x in ens) + " 1/s²" + notes,
+                          smallest_rise(ens), runs, RISE))
+        if not framed:
+            continue
         rough = [b for _, b in m]
         if all(math.isfinite(x) for x in rough):
-            ok_r = monotone(rough)
-            ev += "; surface roughness = " + ", ".join(fmt(1e3 * x) for x in rough) + " mm"
-            verdict = HOLDS if ok_e and ok_r else FAILS
-            if ok_e != ok_r:
-                ev += f" (enstrophy {'rises' if ok_e else 'does not rise'}, roughness " \
-                      f"{'rises' if ok_r else 'does not rise'})"
+            parts.append(part(rough_name, HOLDS if monotone(rough) else FAILS,
+                              f"{sym} = {vals}: surface roughness for t ≥ {w:g}·T = "
+                              + ", ".join(fmt(1e3 * x) for x in rough) + " mm"
+                              + ("" if monotone(rough) else " (does not rise)"),
+                              smallest_rise(rough), runs, RISE))
         else:
-            ev += "; roughness not measurable (no frames)"
-            verdict = HOLDS if ok_e else FAILS
-        parts.append(part(name, verdict, ev + notes))
+            parts.append(part(rough_name, NA, "roughness not measurable (no frames in the "
+                                              "window)", runs=runs))
     return parts
 
 
@@ -246,24 +358,32 @@ def claim3(data, cfg):
     mp, vc = (compared_run(data.plan, scene, m) for m in (MP, VC))
     if vc is None or mp is None or data.series(vc) is None or data.series(mp) is None:
         return [part(f"VC vs MP ({scene})", NA, "the compared VC or MP run is missing "
-                                                "(figures.compare)")]
+                                                "(figures.compare)", runs=[vc, mp])]
+    name = f"enstrophy {vc.label} / {mp.label}"
+    framed = vc.path in data.surface or mp.path in data.surface
+    similar = f"ratio (similar: within [{fmt(1 / x)}, {fmt(x)}])"
     if bad := data.unusable([vc, mp]):
-        return [part(f"enstrophy {vc.label} / {mp.label}", NA, bad)]
+        return [part(name, NA, bad, runs=[vc, mp])] + \
+            ([part("roughness ratio", NA, bad, runs=[vc, mp])] if framed else [])
     ev, mv = _window_metrics(data, vc, w), _window_metrics(data, mp, w)
-    parts = []
     ratio = ev[0] / mv[0] if mv[0] > 0 else math.nan
     if not math.isfinite(ratio):
-        return [part(f"enstrophy {vc.label} / {mp.label}", NA,
-                     f"no positive enstrophy for t ≥ {w:g}·T ({fmt(ev[0])} / {fmt(mv[0])} 1/s²)")]
-    ok = 1 / x <= ratio <= x
-    parts.append(part(f"enstrophy {vc.label} / {mp.label}", HOLDS if ok else FAILS,
+        parts = [part(name, NA, f"no positive enstrophy for t ≥ {w:g}·T ({fmt(ev[0])} / "
+                                f"{fmt(mv[0])} 1/s²)", runs=[vc, mp])]
+    else:
+        parts = [part(name, HOLDS if 1 / x <= ratio <= x else FAILS,
                       f"{fmt(ev[0])} / {fmt(mv[0])} 1/s² = {fmt(ratio)} (similar: within "
-                      f"[{fmt(1 / x)}, {fmt(x)}])" + data.note(vc) + data.note(mp)))
-    if math.isfinite(ev[1]) and math.isfinite(mv[1]) and mv[1] > 0:
-        rr = ev[1] / mv[1]
-        okr = 1 / x <= rr <= x
-        parts.append(part("roughness ratio", HOLDS if okr else FAILS,
-                          f"{fmt(1e3 * ev[1])} / {fmt(1e3 * mv[1])} mm = {fmt(rr)}"))
+                      f"[{fmt(1 / x)}, {fmt(x)}])" + data.note(vc) + data.note(mp),
+                      ratio, [vc, mp], similar)]
+    if framed:
+        if math.isfinite(ev[1]) and math.isfinite(mv[1]) and mv[1] > 0:
+            rr = ev[1] / mv[1]
+            parts.append(part("roughness ratio", HOLDS if 1 / x <= rr <= x else FAILS,
+                              f"{fmt(1e3 * ev[1])} / {fmt(1e3 * mv[1])} mm = {fmt(rr)}",
+                              rr, [vc, mp], similar))
+        else:
+            parts.append(part("roughness ratio", NA, "no roughness in the window",
+                              runs=[vc, mp]))
     return parts
 
 
@@ -275,40 +395,47 @@ def claim4(data, cfg):
     none = data.plan.baseline(scene)
     mp, vc = (compared_run(data.plan, scene, m) for m in (MP, VC))
     if none is None or data.series(none) is None:
-        return [part("energy", NA, f"no finished none run of {scene}")]
+        return [part("energy", NA, f"no finished none run of {scene}", runs=[none])]
     if bad := data.unusable([none]):
-        return [part("energy", NA, bad)]
+        return [part("energy", NA, bad, runs=[none])]
     base = data.series(none)
     e0 = float(np.mean(base["kinetic_energy"]))
     parts = []
     for run, short in ((mp, "MP"), (vc, "VC")):
+        name = f"{run.label} > SSPH" if run is not None else f"{short} > SSPH"
         if run is None or data.series(run) is None:
-            parts.append(part(f"{short} > SSPH", NA, f"no finished {short} run of {scene}"))
+            parts.append(part(name, NA, f"no finished {short} run of {scene}", runs=[none, run]))
             continue
         if bad := data.unusable([run]):
-            parts.append(part(f"{run.label} > SSPH", NA, bad))
+            parts.append(part(name, NA, bad, runs=[none, run]))
             continue
         e = float(np.mean(data.series(run)["kinetic_energy"]))
-        parts.append(part(f"{run.label} > SSPH", HOLDS if e > e0 else FAILS,
-                          f"time-mean E_kin {fmt(e)} J vs SSPH {fmt(e0)} J "
-                          f"(×{fmt(e / e0 if e0 > 0 else math.nan)})" + data.note(run)))
-    if vc is None or data.series(vc) is None:
-        parts.append(part("VC peak", NA, f"no finished VC run of {scene}"))
-    elif bad := data.unusable([vc]):
-        parts.append(part("VC peak", NA, bad))
-    else:
-        df = data.series(vc)
-        t, ek = df["time"].to_numpy(), df["kinetic_energy"].to_numpy()
-        if t[-1] < hi:
-            parts.append(part("VC peak", NA, f"the run ends at {fmt(t[-1])} s, before the "
-                                              f"peak window [{lo:g}, {hi:g}] s closes"))
-        else:
-            i = int(np.argmax(ek))
-            peak0 = float(base["kinetic_energy"].max())
-            ok = lo <= t[i] <= hi and ek[i] > peak0
-            parts.append(part("VC peak", HOLDS if ok else FAILS,
-                              f"max E_kin {fmt(ek[i])} J at t = {fmt(t[i])} s (window "
-                              f"[{lo:g}, {hi:g}] s); SSPH's max {fmt(peak0)} J"))
+        ratio = e / e0 if e0 > 0 else math.nan
+        parts.append(part(name, HOLDS if e > e0 else FAILS,
+                          f"time-mean E_kin {fmt(e)} J vs SSPH {fmt(e0)} J (×{fmt(ratio)})"
+                          + data.note(run), ratio, [none, run], "× SSPH's time-mean (> 1)"))
+    for name in ("VC peak time", "VC peak height"):
+        if vc is None or data.series(vc) is None:
+            parts.append(part(name, NA, f"no finished VC run of {scene}", runs=[none, vc]))
+        elif bad := data.unusable([vc]):
+            parts.append(part(name, NA, bad, runs=[none, vc]))
+    if len(parts) > 2:
+        return parts
+    df = data.series(vc)
+    t, ek = df["time"].to_numpy(), df["kinetic_energy"].to_numpy()
+    if t[-1] < hi:
+        why = f"the run ends at {fmt(t[-1])} s, before the peak window [{lo:g}, {hi:g}] s closes"
+        return parts + [part(n, NA, why, runs=[none, vc]) for n in ("VC peak time",
+                                                                     "VC peak height")]
+    i = int(np.argmax(ek))
+    peak0 = float(base["kinetic_energy"].max())
+    height = ek[i] / peak0 if peak0 > 0 else math.nan
+    parts.append(part("VC peak time", HOLDS if lo <= t[i] <= hi else FAILS,
+                      f"max E_kin at t = {fmt(t[i])} s (window [{lo:g}, {hi:g}] s)", float(t[i]),
+                      [none, vc], f"time of the maximum, s (in [{lo:g}, {hi:g}])"))
+    parts.append(part("VC peak height", HOLDS if ek[i] > peak0 else FAILS,
+                      f"max E_kin {fmt(ek[i])} J vs SSPH's max {fmt(peak0)} J (×{fmt(height)})",
+                      height, [none, vc], "× SSPH's maximum (> 1)"))
     return parts
 
 
@@ -324,42 +451,52 @@ def _late(df, frac):
 
 
 def claim5(data, cfg):
+    """MP keeps moving: late mean ≥ equilibrium_ratio × SSPH's and slope ≥ equilibrium_slope;
+    VC decays like SSPH: late mean ≤ rest_ratio × SSPH's and slope ≤ SSPH's +
+    |equilibrium_slope| (the same two measures for both methods)."""
     c = cfg["claims"]
     scene = cfg["figures"]["blocks_scene"]
     none = data.plan.baseline(scene)
     mp, vc = (compared_run(data.plan, scene, m) for m in (MP, VC))
     if none is None or data.series(none) is None:
-        return [part("late time", NA, f"no finished none run of {scene}")]
+        return [part("late time", NA, f"no finished none run of {scene}", runs=[none])]
     if bad := data.unusable([none]):
-        return [part("late time", NA, bad)]
-    start, e0, _ = _late(data.series(none), c["late_fraction"])
+        return [part("late time", NA, bad, runs=[none])]
+    start, e0, s0 = _late(data.series(none), c["late_fraction"])
     if start < c["min_late_start"]:
         return [part("late time", NA, f"the late window starts at {fmt(start)} s, before "
-                                      f"{c['min_late_start']:g} s (run too short)")]
+                                      f"{c['min_late_start']:g} s (run too short)", runs=[none])]
+    tol = abs(c["equilibrium_slope"])
+    tests = {  # method: (short, ratio test, its text, slope test, its text)
+        MP: ("equilibrium", lambda r: r >= c["equilibrium_ratio"], f"≥ ×{c['equilibrium_ratio']:g}",
+             lambda s: s >= c["equilibrium_slope"], f"≥ {c['equilibrium_slope']:g} 1/s"),
+        VC: ("decays", lambda r: r <= c["rest_ratio"], f"≤ ×{c['rest_ratio']:g}",
+             lambda s: s <= s0 + tol, f"≤ SSPH's {fmt(s0)} + {tol:g} 1/s"),
+    }
     parts = []
-    if mp is None or data.series(mp) is None:
-        parts.append(part("MP equilibrium", NA, "no finished MP run"))
-    elif bad := data.unusable([mp]):
-        parts.append(part(f"{mp.label} equilibrium", NA, bad))
-    else:
-        _, em, sm = _late(data.series(mp), c["late_fraction"])
-        ok = em >= c["equilibrium_ratio"] * e0 and math.isfinite(sm) and \
-            sm >= c["equilibrium_slope"]
-        parts.append(part(f"{mp.label} equilibrium", HOLDS if ok else FAILS,
-                          f"late mean E_kin {fmt(em)} J = ×{fmt(em / e0 if e0 > 0 else math.nan)} "
-                          f"SSPH's (needs ≥ ×{c['equilibrium_ratio']:g}); d ln E/dt = {fmt(sm)} 1/s "
-                          f"(needs ≥ {c['equilibrium_slope']:g})" + data.note(mp)))
-    if vc is None or data.series(vc) is None:
-        parts.append(part("VC decays", NA, "no finished VC run"))
-    elif bad := data.unusable([vc]):
-        parts.append(part(f"{vc.label} decays", NA, bad))
-    else:
-        _, ev, sv = _late(data.series(vc), c["late_fraction"])
-        ok = ev <= c["rest_ratio"] * e0
-        parts.append(part(f"{vc.label} decays", HOLDS if ok else FAILS,
-                          f"late mean E_kin {fmt(ev)} J = ×{fmt(ev / e0 if e0 > 0 else math.nan)} "
-                          f"SSPH's {fmt(e0)} J (needs ≤ ×{c['rest_ratio']:g}); "
-                          f"d ln E/dt = {fmt(sv)} 1/s" + data.note(vc)))
+    for run, method in ((mp, MP), (vc, VC)):
+        short, ok_ratio, ratio_text, ok_slope, slope_text = tests[method]
+        label = run.label if run is not None else label_of(method)
+        names = (f"{label} {short}: late E_kin", f"{label} {short}: late slope")
+        if run is None or data.series(run) is None:
+            parts += [part(n, NA, f"no finished {label_of(method)} run", runs=[none, run])
+                      for n in names]
+            continue
+        if bad := data.unusable([run]):
+            parts += [part(n, NA, bad, runs=[none, run]) for n in names]
+            continue
+        _, em, sm = _late(data.series(run), c["late_fraction"])
+        ratio = em / e0 if e0 > 0 else math.nan
+        parts.append(part(names[0], HOLDS if math.isfinite(ratio) and ok_ratio(ratio) else FAILS,
+                          f"late mean E_kin (t ≥ {fmt(start)} s) {fmt(em)} J = ×{fmt(ratio)} "
+                          f"SSPH's {fmt(e0)} J (needs {ratio_text})" + data.note(run), ratio,
+                          [none, run], f"× SSPH's late mean ({ratio_text})"))
+        if math.isfinite(sm):
+            parts.append(part(names[1], HOLDS if ok_slope(sm) else FAILS,
+                              f"d ln E/dt = {fmt(sm)} 1/s (needs {slope_text})", sm, [none, run],
+                              f"d ln E/dt, 1/s ({slope_text})"))
+        else:
+            parts.append(part(names[1], NA, "no positive late E_kin to fit", runs=[none, run]))
     return parts
 
 
@@ -416,7 +553,8 @@ def claim6(data, cfg):
             continue
         ev += (f"; {label_of(method)} adds {fmt(100 * np.median([x for x, _ in per[method]]))} % "
                f"(median)" if method in per else f"; {label_of(method)} not measured")
-    return [part("VC cost", HOLDS if worst[0] <= limit else FAILS, ev)]
+    return [part("VC cost", HOLDS if worst[0] <= limit else FAILS, ev, worst[0],
+                 [r for _, r in xs], f"worst extra share of the step (≤ {limit:g})")]
 
 
 # --- 7: radius --------------------------------------------------------------------------------
@@ -451,7 +589,7 @@ def claim7(data, cfg):
         ev += f"; loss ∝ r^{fmt(slope, 2)} (eq. 5: r²)"
     if bad:
         ev += "; left out: " + "; ".join(bad)
-    return [part("loss vs radius", HOLDS if ok else FAILS, ev)]
+    return [part("loss vs radius", HOLDS if ok else FAILS, ev, runs=[p[3] for p in pts])]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -460,11 +598,12 @@ class Claim:
     text: str          # the claim, in the paper's words
     see: str           # where the report shows it
     judge: object      # (Data, config) -> [part, ...]
+    resolved: bool = True   # judged again at the other resolution (its runs depend on it)
 
 
 # The paper's claims, each with the function that judges it (docs/methods.md §6).
 CLAIMS = [
-    Claim(1, "α = 0 and ν_t = 0 equal SSPH.", "identity check", claim1),
+    Claim(1, "α = 0 and ν_t = 0 equal SSPH.", "identity check", claim1, resolved=False),
     Claim(2, "Turbulence grows with α and with ν_t (hemisphere tunnel: enstrophy and "
              "free-surface roughness).", "Figure 1, enstrophy grid", claim2),
     Claim(3, "VC at α = 0.4 looks about as violent as MP at ν_t = 0.2.", "Figure 1", claim3),
@@ -474,7 +613,7 @@ CLAIMS = [
              "decay; VC decays to rest like SSPH.", "Figure 5", claim5),
     Claim(6, "VC costs negligible extra time per step (against MP's).", "cost table", claim6),
     Claim(7, "Rotational energy lost by SSPH grows with particle radius (eq. 5).",
-          "radius check", claim7),
+          "radius check", claim7, resolved=False),
 ]
 
 

@@ -127,7 +127,23 @@ CONFIG_SCHEMA = {
         "timeout": Key("float", 600, "allowed to the render subprocess", "s", lo=0,
                        lo_open=True),
     },
+    "ensemble": {          # the claims' uncertainty (docs/methods.md §6.1)
+        "members": Key("int", 5, "runs per setting the claims read: the run as built (seed 0) "
+                       "and members − 1 copies whose initial and emitted fluid positions are "
+                       "moved by a seeded draw (seeds 1, 2, ...); 1 = no ensemble", lo=1, hi=100),
+        "perturbation": Key("float", 1e-4, "the members' largest position offset per axis, as "
+                            "a fraction of the spacing d", "", lo=0, lo_open=True, hi=0.1),
+        "readings": Items(Key("str", "", "a reading of eq. 8", choices=["restore", "increment"]),
+                          ["restore"], "the readings of eq. 8 whose VC runs get members (a claim "
+                          "judged under another reading rests on one run per setting, and says "
+                          "so)"),
+    },
     "checks": {
+        "resolution": {    # claims 2-6 judged again at another particle radius
+            "enabled": Key("bool", True, "run the study's scenes and grid once more at `scale`"),
+            "scale": Key("str", "ci", "scene preset of the other resolution's runs"),
+            "overrides": overrides(),
+        },
         "identity": {      # claim 1: α = 0 and ν_t = 0 runs against none, on a small scene
             "enabled": Key("bool", True, "run claim 1's check"),
             "scene": scene_name("dam_break"),

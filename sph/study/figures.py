@@ -74,8 +74,24 @@ def _clip(*axes):
             ax.set_ylim(lo - pad, hi + 3 * pad)
 
 
+def _band(ax, plan, run, series, status, quantity, color):
+    """The min–max band of a run's ensemble members that completed (none: no band); returns
+    how many members it spans."""
+    done = [m for m in plan.ensemble(run) if m.path in series
+            and (status.get(m.path) or {}).get("status") == "completed"]
+    if len(done) < 2:
+        return len(done)
+    t = series[run.path]["time"].to_numpy()
+    end = min(float(series[m.path]["time"].iloc[-1]) for m in done)
+    t = t[t <= end + 1e-12]
+    ys = np.array([np.interp(t, series[m.path]["time"], series[m.path][quantity]) for m in done])
+    ax.fill_between(t, ys.min(axis=0), ys.max(axis=0), color=color, alpha=0.22, lw=0)
+    return len(done)
+
+
 def figure5(plan, etab, runs_tab, out, dpi=None):
-    """Falling blocks: kinetic energy over time, none vs MP vs VC (the compared pair)."""
+    """Falling blocks: kinetic energy over time, none vs MP vs VC (the compared pair), each
+    with its ensemble's min–max band."""
     scene = plan.config["figures"]["blocks_scene"]
     series, status = _runs(etab), _status(runs_tab)
     fig, ax = plt.subplots(figsize=(7, 3.6))
@@ -83,8 +99,9 @@ def figure5(plan, etab, runs_tab, out, dpi=None):
     for run in compare_runs(plan, scene):
         if run is None or run.path not in series:
             continue
-        _plot(ax, series[run.path], status.get(run.path), run.label,
-              color=color_of(run.method))
+        n = _band(ax, plan, run, series, status, "kinetic_energy", color_of(run.method))
+        _plot(ax, series[run.path], status.get(run.path),
+              run.label + (f" (band: {n} members)" if n > 1 else ""), color=color_of(run.method))
         drawn += 1
     if not drawn:
         _empty(ax, f"no finished runs of {scene}")

@@ -3,10 +3,12 @@
 A run is (scene, method, turbulence params, scene overrides) and lives in a directory
 results/<group path>/<scene>/<method>/<tag>/ where tag names the params, e.g.
 ``relax_factor=0.4,profile=free_vortex`` (keys sorted) or ``baseline`` for `none`.
-Study runs go to runs/, the checks (claims 1 and 7) to checks/<name>/, the reference
-curves to checks/reference/.
+Study runs go to runs/, their ensemble members beside them (the tag ends in ``seed=k``),
+the checks (claims 1 and 7, the other resolution) to checks/<name>/, the reference curves
+to checks/reference/.
 """
 import copy
+import dataclasses
 from dataclasses import dataclass, field
 
 from ..schema import ConfigError, key_name, shown, validate
@@ -14,10 +16,12 @@ from .config_schema import CONFIG_SCHEMA
 
 SWEEPS = ("tradeoff", "extremes")       # accuracy against cost; stability: each small and full
 VARIANTS = ("small", "full")           # small: inside the default study; full: its own target
-GROUP_DIRS = {"study": "runs", "identity": "checks/identity", "radius": "checks/radius",
-              "reference": "checks/reference",
+GROUP_DIRS = {"study": "runs", "members": "runs", "identity": "checks/identity",
+              "radius": "checks/radius", "coarse": "checks/coarse", "reference": "checks/reference",
               **{f"{s}_{v}": f"checks/{s}_{v}" for s in SWEEPS for v in VARIANTS}}
-REPORT_GROUPS = ("study", "identity", "radius")   # the runs the claims and figures read
+# the runs the claims and figures read: members are the study runs' ensemble members (seed
+# k > 0), coarse the study judged again at the other resolution (checks.resolution)
+REPORT_GROUPS = ("study", "members", "identity", "radius", "coarse")
 
 
 @dataclass
@@ -29,6 +33,7 @@ class Run:
     overrides: list = field(default_factory=list)   # [(dotted scene key, value)], in order
     tag: str = ""
     entry: str = ""            # sweeps: the scene entry's id (its figure and answers)
+    seed: int = 0              # ensemble member (group members): the scene's seed
 
     @property
     def path(self):
@@ -47,12 +52,14 @@ class Run:
     def as_dict(self):
         return {"group": self.group, "scene": self.scene, "method": self.method,
                 "params": dict(self.params), "overrides": [list(kv) for kv in self.overrides],
-                "tag": self.tag, "path": self.path, "label": self.label, "entry": self.entry}
+                "tag": self.tag, "path": self.path, "label": self.label, "entry": self.entry,
+                "seed": self.seed}
 
     @classmethod
     def from_dict(cls, d):
         return cls(d["group"], d["scene"], d["method"], dict(d["params"]),
-                   [tuple(kv) for kv in d["overrides"]], d["tag"], d.get("entry", ""))
+                   [tuple(kv) for kv in d["overrides"]], d["tag"], d.get("entry", ""),
+                   d.get("seed", 0))
 
 
 def _method_class(method):
@@ -136,9 +143,28 @@ class Plan:
     runs: dict                 # path -> Run (insertion order = report order)
     skipped: list              # [{scene, method, params, reason, where}]
     config: dict
+    members: dict = field(default_factory=dict)   # study run path -> [its members' paths]
+    member: int = 0            # the view: member k of every study run that has one
+    study_group: str = "study"  # the view: "coarse" judges the study at the other resolution
+
+    def view(self, member=0, study_group="study"):
+        """The same plan seen through member k (seed k) of every run with an ensemble (the
+        others as they are), or with the other resolution's runs as the study."""
+        return dataclasses.replace(self, member=member, study_group=study_group)
+
+    def member_of(self, run):
+        """The view's member of a run: seed `member` if it has one, else the run itself."""
+        if self.member == 0 or run is None:
+            return run
+        paths = self.members.get(run.path, ())
+        return self.runs[paths[self.member - 1]] if self.member <= len(paths) else run
+
+    def ensemble(self, run):
+        """A run and its members, seed 0 first ([run] without an ensemble)."""
+        return [run] + [self.runs[p] for p in self.members.get(run.path, ())]
 
     def study(self, scene=None):
-        return [r for r in self.runs.values() if r.group == "study"
+        return [self.member_of(r) for r in self.runs.values() if r.group == self.study_group
                 and (scene is None or r.scene == scene)]
 
     def group(self, name):
@@ -146,15 +172,15 @@ class Plan:
 
     def find(self, group, scene, method, **params):
         """The run of group/scene/method whose params (a param it does not give: the method's
-        default) equal the given ones (first match)."""
+        default) equal the given ones (first match); study runs as the view sees them."""
         for r in self.runs.values():
             if r.group == group and r.scene == scene and r.method == method and \
                     all(_same(param_value(r, k), v) for k, v in params.items()):
-                return r
+                return self.member_of(r) if group == self.study_group else r
         return None
 
-    def baseline(self, scene, group="study"):
-        return self.find(group, scene, "none")
+    def baseline(self, scene, group=None):
+        return self.find(group or self.study_group, scene, "none")
 
 
 def param_value(run, key):
@@ -237,6 +263,15 @@ def build_plan(config, check=True):
         add("study", ex["scene"], ex["method"], ex.get("params", {}),
             scale + _dotted(sc.get("overrides")), where)
 
+    members = _ensemble_members(config, runs, add)
+    res = config["checks"]["resolution"]
+    if res["enabled"]:
+        for n, sc in enumerate(config["scenes"]):
+            ov = [("scale", res["scale"])] + _dotted(sc.get("overrides")) + _dotted(res["overrides"])
+            where = f"checks.resolution (scene {key_name(sc['name'])})"
+            for run in [r for r in list(runs.values()) if r.group == "study" and r.scene == sc["name"]]:
+                add("coarse", run.scene, run.method, run.params, ov, where)
+
     idc = config["checks"]["identity"]
     if idc["enabled"]:
         ov = [("scale", idc["scale"])] + _dotted(idc.get("overrides"))
@@ -261,10 +296,52 @@ def build_plan(config, check=True):
         for variant in VARIANTS:
             _sweep_runs(config[sweep][variant], f"{sweep}_{variant}", add, check)
 
-    plan = Plan(runs, skipped, config)
+    plan = Plan(runs, skipped, config, members)
     if check:
         _check_figures(plan)
     return plan
+
+
+def ensemble_settings(plan):
+    """The study runs the claims read, which get an ensemble: on the tunnel scene the none
+    run and every grid series (claims 2-3), on the blocks scene the none run and the compared
+    runs (claims 4-5), each under every reading in ensemble.readings."""
+    cfg = plan.config
+    readings = cfg["ensemble"]["readings"]
+    tunnel, blocks = cfg["figures"]["tunnel_scene"], cfg["figures"]["blocks_scene"]
+    out = [plan.baseline(tunnel), plan.baseline(blocks)]
+    for method in swept_methods():
+        key, _ = primary_of(method)
+        compare = cfg["figures"]["compare"].get(method, {})
+        cls = _method_class(method)
+        pins = [{"reading": r} for r in readings] if "reading" in cls.PARAMS else [{}]
+        for pin in pins:
+            fixed = {**{k: v for k, v in compare.items() if k != key}, **pin}
+            out += [r for _, r in grid_series(plan, tunnel, method, fixed) if r.method == method]
+            out.append(plan.find("study", blocks, method, **{**compare, **pin}))
+    seen = {}
+    for r in out:
+        if r is not None:
+            seen.setdefault(r.path, r)
+    return list(seen.values())
+
+
+def _ensemble_members(config, runs, add):
+    """Add members 1 .. members-1 of every ensemble setting; returns {path: [member paths]}."""
+    ens = config["ensemble"]
+    if ens["members"] <= 1:
+        return {}
+    plan = Plan(dict(runs), [], config)
+    members = {}
+    for run in ensemble_settings(plan):
+        members[run.path] = []
+        for k in range(1, ens["members"]):
+            m = add("members", run.scene, run.method, run.params,
+                    run.overrides + [("seed", k), ("perturbation", ens["perturbation"])],
+                    f"ensemble (member {k} of {run.path})", extra_tag=(f"seed={k}",), check=False)
+            m.seed = k
+            members[run.path].append(m.path)
+    return members
 
 
 def sweep_settings(axes, design):
@@ -361,7 +438,8 @@ def compare_runs(plan, scene):
 
 def compared_run(plan, scene, method):
     """The study run of a method that the figures and claims compare (figures.compare)."""
-    return plan.find("study", scene, method, **plan.config["figures"]["compare"].get(method, {}))
+    return plan.find(plan.study_group, scene, method,
+                     **plan.config["figures"]["compare"].get(method, {}))
 
 
 def grid_series(plan, scene, method, fixed=None):

@@ -9,6 +9,7 @@ import pandas as pd
 import yaml
 
 from .. import outputs
+from .claims import fmt, member_count
 from .plan import (entry_id, figure_key, figure_specs, grid_series, label_of, primary_of,
                    swept_methods)
 
@@ -22,7 +23,9 @@ CAPTIONS = {
                "highest fluid (the lid at 12 m is cut).",
     "figure5": "Figure 5 equivalent: the fluid's kinetic energy over time in the falling-blocks "
                "scene, none vs MP vs VC at the compared parameters (the pair the paper calls "
-               "equally violent). × marks the last row of a diverged run.",
+               "equally violent). The line is the run as built (seed 0); the shaded band spans "
+               "its ensemble members that completed (min to max at each time). × marks the "
+               "last row of a diverged run.",
     "grid_kinetic_energy": "Kinetic energy over time along each method's parameter (0 = the "
                            "none run).",
     "grid_enstrophy": "Enstrophy Σ ½ m |∇×v|² over time along each method's parameter.",
@@ -187,6 +190,13 @@ def _caption(spec, key):
     return CAPTIONS.get(key, "")
 
 
+def _group_status(runs, group, cols):
+    """(status counts, (cols, rows of the runs that did not complete)) of one group."""
+    rows = runs[runs["group"] == group]
+    return rows["status"].value_counts().to_dict(), _records(rows[rows["status"] != "completed"],
+                                                             cols)
+
+
 def build_context(plan, tables, figures, renders, claims_json, config_text, readings_json=None,
                   sweeps=()):
     runs = pd.read_csv(tables["runs"])
@@ -225,15 +235,23 @@ def build_context(plan, tables, figures, renders, claims_json, config_text, read
         "tunnel_scene": plan.config["figures"]["tunnel_scene"],
         "scenes": [s["name"] for s in plan.config["scenes"]],
         "n_runs": len(runs),
+        "members": member_count(plan),
+        "members_runs": _group_status(runs, "members", status_cols),
+        "coarse_runs": _group_status(runs, "coarse", status_cols),
+        "perturbation": plan.config["ensemble"]["perturbation"],
+        "resolution": plan.config["checks"]["resolution"]["scale"]
+        if plan.config["checks"]["resolution"]["enabled"] and plan.group("coarse") else None,
         "sweeps": list(sweeps),
     }
 
 
 def _environment(template):
     import jinja2
-    return jinja2.Environment(loader=jinja2.FileSystemLoader(str(Path(template).parent)),
-                              autoescape=jinja2.select_autoescape(["html", "j2"]),
-                              undefined=jinja2.StrictUndefined)
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(Path(template).parent)),
+                             autoescape=jinja2.select_autoescape(["html", "j2"]),
+                             undefined=jinja2.StrictUndefined)
+    env.filters["g3"] = fmt
+    return env
 
 
 def sweep_sections(plan, variant, tables, figures, readings_json=None):

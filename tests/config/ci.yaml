@@ -23,7 +23,12 @@ renders:
   figure4_times: [0.1, 0.2]
   window_size: [200, 140]
   timeout: 1800                # s; a hang guard only (renders take seconds)
+ensemble:
+  members: 3                   # seed 0 and two perturbed members of each setting the claims read
 checks:
+  resolution:                  # the other resolution: r = 0.04 m against the study's 0.03 m
+    scale: ci
+    overrides: {end_time: 0.2, particle_radius: 0.04}
   identity:
     scene: dam_break
     scale: ci
@@ -57,7 +62,7 @@ extremes:
     methods:
       - {method: none, params: {}}
       # α = 1 under the increment reading stays bounded (max 8.8-9.2 m/s at CFL 0.5); under
-      # restore it runs at the speed bound (68.8 of 77.5 m/s with plain Jacobi, over it with
-      # Chebyshev ρ = 0.5 or 0.85; the default study's sweep diverges there): no fixed status
+      # restore it reached 68.8 m/s with plain Jacobi and more with Chebyshev ρ = 0.5 or 0.85,
+      # far over today's bound (3 v_ref = 23.2 m/s on the ci dam break): it diverges
       - {method: velocity_correction, params: {relax_factor: [1.0], reading: [increment]}}
   full: {enabled: false}
