@@ -92,6 +92,9 @@ claims:                   # thresholds that turn the numbers into hold / does no
   equilibrium_ratio: 3.0  # claim 5: MP stays in motion if its late mean E_kin >= 3 × SSPH's
   equilibrium_slope: -0.1 #          and d(ln E_kin)/dt over the late window >= -0.1 1/s
   negligible_cost: 0.1    # claim 6: VC's extra time per fluid-particle step <= 10 % of SSPH's
+                          #          (and its whole-run CPU time <= 1.1 × SSPH's)
+  spin_energy_factor: 2.0 # claim 7: eq. 5 explains the loss if it is within ×[1/2, 2] of the
+                          #          spin energy Σ½J_iΩ² the particles cannot hold
 
 # A user's two questions: what accuracy does each setting buy for its cost (tradeoff),
 # and where does each method stop being stable (extremes)? Each sweep runs every scene
@@ -140,6 +143,11 @@ tradeoff:                 # accuracy against a known answer, and its cost (docs/
       - name: hydrostatic                  # 0.6 m = 15 d or 10 d: wall-fitted lattices
         overrides: {end_time: 2.0, frames.fps: 1}   # the last frame's mean pressure, 1-2 s
         axes: {particle_radius: [0.02, 0.03]}
+        methods:                           # at rest both starts of ω are one run
+          - {method: none, params: {}}
+          - method: velocity_correction
+            params: {relax_factor: [0.1, 0.2, 0.4, 0.6, 0.8], reading: [restore, increment]}
+          - {method: micropolar, params: {transfer_coefficient: [0.05, 0.1, 0.2, 0.4]}}
       - name: falling_blocks               # against the finest none run of the entry
         overrides: {end_time: 2.0, max_time_step: 0.02}
         axes: {particle_radius: [0.15, 0.1]}  # ci box: 26 layers at 0.15
@@ -159,8 +167,9 @@ tradeoff:                 # accuracy against a known answer, and its cost (docs/
       solver.density_tolerance: [0.0001, 0.0005, 0.005]   # 0.01 %, 0.05 %, 0.5 %
     methods:
       - {method: none, params: {}}
-      - method: velocity_correction
-        params: {relax_factor: [0.1, 0.2, 0.4, 0.6, 0.8], reading: [restore, increment]}
+      - method: velocity_correction        # both starts of ω on the two rotating scenes
+        params: {relax_factor: [0.1, 0.2, 0.4, 0.6, 0.8], reading: [restore, increment],
+                 initial_omega: [zero, vorticity]}
       - method: micropolar
         params: {transfer_coefficient: [0.05, 0.1, 0.2, 0.4]}
 

@@ -49,17 +49,21 @@ def run(scene, progress=None, frame_dir=None, checkpoint=None, every=None, resum
             frames.write(sim)
         rec = {"rows": [sim.row()], "timing": [{"time": 0.0, "step": 0, "wall_time": 0.0}],
                "next_out": interval, "fluid_steps": 0, "loop_seconds": 0.0, "wall_seconds": 0.0,
+               "loop_cpu_seconds": 0.0,
                "setup_seconds": time.perf_counter() - wall0, "resumed": 0}
         rec["timing"][0]["wall_time"] = rec["setup_seconds"]
     status, reason = "completed", ""
     wall_before, loop_before = rec["wall_seconds"], rec["loop_seconds"]
+    cpu_before = rec.get("loop_cpu_seconds", 0.0)
     loop0 = last_ckpt = time.perf_counter()
+    cpu0 = time.process_time()        # every thread of the process: the work, not the waiting
 
     def elapsed():
         return wall_before + time.perf_counter() - wall0
 
     def save():
         rec["loop_seconds"] = loop_before + time.perf_counter() - loop0
+        rec["loop_cpu_seconds"] = cpu_before + time.process_time() - cpu0
         rec["wall_seconds"] = elapsed()
         if frames is not None:
             rec["frames"] = frames.state()
@@ -104,6 +108,7 @@ def run(scene, progress=None, frame_dir=None, checkpoint=None, every=None, resum
         progress.update(sim.st.time, sim.step_count, sim.st.n, force=True)
         progress.close()
     loop = loop_before + time.perf_counter() - loop0
+    cpu = cpu_before + time.process_time() - cpu0
     summary = {
         "status": status,
         "reason": reason,
@@ -114,6 +119,7 @@ def run(scene, progress=None, frame_dir=None, checkpoint=None, every=None, resum
         "resumed": rec["resumed"],
         "setup_seconds": rec["setup_seconds"],
         "loop_seconds": loop,
+        "loop_cpu_seconds": cpu,      # the loop's CPU time over every thread (claim 6)
         "fluid_particle_steps_per_second": rec["fluid_steps"] / loop if loop > 0 else 0.0,
         "simulated_seconds_per_wall_second": sim.st.time / loop if loop > 0 else 0.0,
         "phase_seconds": dict(sim.timers),

@@ -28,11 +28,12 @@ def param(run):
 
 
 def tables(plan, results, kinetic=None, enstrophy=None, phases=None, radius_loss=None,
-           identity_differs=(), diverged=None):
+           identity_differs=(), diverged=None, cpu=None):
     """energy/runs tables (and identity energy.csv files) for every planned run.
 
     kinetic(run, t), enstrophy(run, t): the curves; phases(run): the per-phase µs;
-    radius_loss(r): fraction of E_kin a radius run loses by its end; diverged(run): the time
+    radius_loss(r): fraction of E_kin a radius run loses by its end; cpu(run): the loop's CPU
+    seconds (default 10 s every run, 1000 steps); diverged(run): the time
     a run blows up at (None: it completes), its curves growing ×e every 0.1 s over the last
     second before, as a runaway run's do up to the speed guard."""
     kinetic = kinetic or (lambda run, t: np.exp(-t))
@@ -58,7 +59,8 @@ def tables(plan, results, kinetic=None, enstrophy=None, phases=None, radius_loss
         runs.append({"group": run.group, "scene": run.scene, "method": run.method,
                      "path": run.path, "status": "completed" if t_div is None else "diverged",
                      "particle_radius": r, "density0": 1000.0, "end_time": 4.0,
-                     "end_time_reached": 4.0 if t_div is None else t_div, **ph})
+                     "end_time_reached": 4.0 if t_div is None else t_div, "steps": 1000,
+                     "loop_cpu_seconds": cpu(run) if cpu else 10.0, **ph})
         if run.group == "identity":
             d = Path(results) / run.path
             d.mkdir(parents=True, exist_ok=True)
@@ -134,11 +136,40 @@ def test_claim6_cost(plan, tmp_path):
     assert c["verdict"] == FAILS and "22.2 %" in c["evidence"], c["evidence"]
 
 
+def test_claim6_whole_run_cpu_time_against_ssph(plan, tmp_path):
+    """The compared VC run's loop CPU time over SSPH's on the same scene and seed: ×1.05
+    on both scenes holds (≤ ×1.1); ×1.2 on the blocks alone does not; members at ×1.02-1.18
+    straddle ×1.1: inconclusive, the spread reported."""
+    blocks = plan.config["figures"]["blocks_scene"]
+
+    def cpu(blocks_factor):
+        return lambda run: 10.0 * (1.0 if run.method != "velocity_correction"
+                                   else blocks_factor(run) if run.scene == blocks else 1.05)
+    for factor, want in ((lambda run: 1.05, HOLDS), (lambda run: 1.2, FAILS),
+                         (lambda run: 1.02 + 0.04 * run.seed, INCONCLUSIVE)):
+        c = verdicts(plan, tmp_path, radius_loss=lambda r: r, cpu=cpu(factor))[6]
+        whole = [p for p in c["parts"] if p["name"] == "VC time to solution"][0]
+        assert whole["verdict"] == want, whole["evidence"]
+    assert whole["value"]["min"] == pytest.approx(0.05) and \
+        whole["value"]["max"] == pytest.approx(0.18), whole["value"]
+
+
 def test_claim7_loss_grows_with_radius(plan, tmp_path):
+    """Eq. 5's spin energy Σ½J_iΩ² of the cylinder's lattices is 1.18, 0.593 and 0.249 % at
+    r = 0.04, 0.03, 0.02 m: a loss of 10 r² (1.6, 0.9, 0.4 %) is within ×2 of it at every r
+    and rises with r: holds. A loss that falls with r does not; nor does one ∝ r² but 100 r²,
+    ten times what eq. 5's missing rotational degrees of freedom hold."""
     c = verdicts(plan, tmp_path, radius_loss=lambda r: 10 * r ** 2)[7]
     assert c["verdict"] == HOLDS and "r^2" in c["evidence"], c["evidence"]
     c = verdicts(plan, tmp_path, radius_loss=lambda r: 0.1 - r)[7]
     assert c["verdict"] == FAILS, c["evidence"]
+    assert {p["name"]: p for p in c["parts"]}["loss vs radius"]["verdict"] == FAILS
+    c = verdicts(plan, tmp_path, radius_loss=lambda r: 100 * r ** 2)[7]
+    parts = {p["name"]: p for p in c["parts"]}
+    assert parts["loss vs radius"]["verdict"] == HOLDS
+    spin = parts["loss is eq. 5's spin energy"]
+    assert spin["verdict"] == FAILS and 12 < spin["value"]["median"] < 16, spin
+    assert c["verdict"] == FAILS
 
 
 # --- runs that blew up are not data ---------------------------------------------------------
@@ -299,6 +330,20 @@ def test_claim5_mp_equilibrium_and_vc_decay(plan, tmp_path):
                  radius_loss=lambda r: r)[5]
     vc = by_method(c)["VC"]
     assert vc["verdict"] == FAILS, vc
+
+
+def test_claim5_vc_that_stops_decaying_does_not_decay_like_ssph(plan, tmp_path):
+    """Both methods face the same two measures. VC flat at 0.06 J over the late window,
+    ×1.9 SSPH's late mean (inside rest_ratio = 3) while SSPH still decays at −1 1/s: VC's
+    ratio part holds, its slope part (0 against ≤ −1 + 0.1) does not, and so the claim."""
+    c = verdicts(plan, tmp_path, radius_loss=lambda r: r,
+                 kinetic=_late_curves(lambda t: 4.0 * np.exp(-np.minimum(t, 3.0)),
+                                      lambda t: 0.06 + 0 * t))[5]
+    parts = {p["name"].split(": ")[-1]: p for p in c["parts"] if p["name"].startswith("VC")}
+    assert parts["late E_kin"]["verdict"] == HOLDS, parts["late E_kin"]["evidence"]
+    assert parts["late slope"]["verdict"] == FAILS, parts["late slope"]["evidence"]
+    assert parts["late slope"]["value"]["median"] == pytest.approx(0.0, abs=1e-9)
+    assert c["verdict"] == FAILS
 
 
 # --- ensembles: a verdict must survive a perturbation of the initial state ------------------

@@ -36,7 +36,7 @@ def test_a_pareto_figure_without_a_measured_error_still_draws(tmp_path):
     panel empty instead of failing on a log axis."""
     from sph.study.figures import pareto
     table = pd.DataFrame({"entry": "hydrostatic", "scene": "hydrostatic", "method": "none",
-                          "label": "none", "status": "completed", "loop_seconds": [1.0, 2.0],
+                          "label": "none", "status": "completed", "cost_seconds": [1.0, 2.0],
                           "floor_pressure": math.nan,
                           "rest_speed": [0.02, 0.01], "particle_radius": [0.03, 0.02]})
     out = tmp_path / "p.png"

@@ -72,17 +72,22 @@ def test_dam_break_energy_containment_and_front():
     assert f[-1] > -0.95 + 1.0          # it has moved at least 1 m
 
 
-def test_taylor_green_never_gains_energy_over_the_exact_decay():
+def test_taylor_green_decays_near_the_exact_decay_from_both_sides():
+    """Nothing feeds this flow: the energy never rises and stays below the exact viscous decay
+    (1 % slack; with the free-surface clamps it rose 65-fold: see taylor_green.yaml). Nor
+    does it drain: at 0.2 s it keeps ≥ 70 % of the exact energy (measured 0.768 at 32
+    particles per period, the scheme's own dissipation; twice the viscosity gives 0.591, and
+    a method that damps the flow to rest fails too). benchmarks/taylor_green.py reports
+    E_sim/E_exact at t = 1 s for two resolutions."""
     scene = load_scene("taylor_green", [("scale", "ci"), ("end_time", 0.2)])
     rows, _, summary, _ = run(scene)
     d = pd.DataFrame(rows)
     nu = scene["viscosity"]
     exact = d.kinetic_energy[0] * np.exp(-16 * math.pi ** 2 * nu * d.time)
-    # Nothing feeds this flow: the energy stays below the exact viscous decay (1 % slack) and
-    # never rises (with the free-surface clamps it rose 65-fold: see taylor_green.yaml).
-    # benchmarks/taylor_green.py reports E_sim/E_exact at t = 1 s for two resolutions.
     assert summary["status"] == "completed"
-    assert (d.kinetic_energy / exact).max() < 1.01
+    ratio = d.kinetic_energy / exact
+    assert ratio.max() < 1.01
+    assert ratio.iloc[-1] >= 0.70, ratio.iloc[-1]
     assert np.all(np.diff(d.kinetic_energy) <= 1e-9 * d.kinetic_energy[0])
 
 

@@ -80,7 +80,8 @@ def test_tables_and_statuses(study):
         assert col in energy.columns
     claims = json.loads((work / "results" / "tables" / "claims.json").read_text())
     assert [c["id"] for c in claims] == list(range(1, 8))
-    assert all(c["verdict"] in ("holds", "does not hold", "not measurable") for c in claims)
+    assert all(c["verdict"] in ("holds", "does not hold", "inconclusive", "not measurable")
+               for c in claims)
     # The tiny study's verdicts, pinned: they rest on energy curves that are bitwise
     # reproducible, so only a change of the physics or of a claim's logic moves them (then
     # update this table on purpose). Claim 6 rests on wall-clock timings: not pinned.
@@ -90,7 +91,8 @@ def test_tables_and_statuses(study):
     # claim 6 rests on the engine's own turbulence timer: measurable, from that column
     vc = study_runs[study_runs["method"] == "velocity_correction"]
     assert "phase_turbulence_us" in runs.columns and (vc["phase_turbulence_us"] > 0).all()
-    assert verdicts[6] in ("holds", "does not hold") and "turbulence phase" in claims[5]["evidence"]
+    assert verdicts[6] in ("holds", "does not hold", "inconclusive") and \
+        "turbulence phase" in claims[5]["evidence"] and "CPU time" in claims[5]["evidence"]
     # every claim judged under each reading of eq. 8 the study ran
     assert all([e["reading"] for e in c["readings"]] == ["restore", "increment"] for c in claims)
     # the render rules degraded to placeholders (dam_break writes no frames) or rendered
@@ -98,6 +100,41 @@ def test_tables_and_statuses(study):
         status = json.loads((work / "results" / "figures" / f"{fig}.json").read_text())
         assert status["status"] in ("rendered", "placeholder")
         assert status["status"] == "rendered" or status["reason"]
+
+
+def test_ensemble_members_start_perturbed_and_enter_the_claims(study):
+    """Each member ran with its own seed and the configured perturbation, its curve differs
+    from its seed-0 run's (bytes) by little (the perturbation is 10⁻⁴ d), and the claims
+    read it: claim 3's parts span the tiny study's 3 members."""
+    import pandas as pd
+    work, _, _ = study
+    results = work / "results"
+    runs = pd.read_csv(results / "tables" / "runs.csv")
+    members = runs[runs["group"] == "members"]
+    assert len(members) == 2 * 3                              # 2 seeds × 3 settings
+    for row in members.itertuples():
+        meta = json.loads((results / row.path / "run.json").read_text())
+        seed = int(row.path.rsplit("seed=", 1)[1])
+        assert meta["config"]["seed"] == seed > 0 and meta["config"]["perturbation"] == 1e-4
+        base = row.path.rsplit(",seed=", 1)[0] if ",seed=" in row.path else \
+            row.path.rsplit("/", 1)[0] + "/baseline"
+        a = pd.read_csv(results / row.path / "energy.csv")["kinetic_energy"].to_numpy()
+        b = pd.read_csv(results / base / "energy.csv")["kinetic_energy"].to_numpy()
+        assert len(a) == len(b) and not np.array_equal(a, b), row.path
+        assert np.max(np.abs(a - b)) <= 0.05 * np.max(np.abs(b)), row.path
+    claims = {c["id"]: c for c in json.loads((results / "tables" / "claims.json").read_text())}
+    assert all(p["members"] == 3 for p in claims[3]["parts"]), claims[3]["parts"]
+    # Figure 5 draws each compared run's band over its 3 members, from the collected tables
+    import yaml
+    from snakemake.utils import update_config
+    from sph.study.figures import make_all
+    from sph.study.plan import validate_config
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    update_config(cfg, yaml.safe_load(CI_CONFIG.read_text()))
+    plan = validate_config(cfg, check=False)
+    drawn = make_all(plan, results / "tables" / "energy.csv", results / "tables" / "runs.csv",
+                     {"figure5": work / "figure5.png"})["figure5"]
+    assert sorted(drawn.values()) == [3, 3, 3], drawn
 
 
 def test_no_partial_outputs_left(study):
@@ -337,15 +374,15 @@ def test_surface_roughness_matches_naive():
 
 
 # default: 2 scenes × (none + 3 VC × 2 readings + 3 MP) + the literal profile + MP without
-# wall terms = 22 study runs, the same 22 at the other resolution, 4 ensemble members of
-# each setting the claims read under the restore reading (tunnel: none + 3 VC + 3 MP; blocks:
-# none + VC + MP) = 40, + 3 identity + 3 radius runs = 90; paper: the paper's experiments,
-# 2 scenes × (none + 3 VC in one reading + 3 MP) + the literal profile = 15, the same 15 at
-# the default scale, no members, + 3 + 3 = 36. Both add the small trade-off sweep, (none +
-# 2 VC × 2 starts of ω + MP) × (2 + 1) settings on Taylor–Green and on the cylinder, (none +
-# 2 VC + MP) × (1 + 1) on the column at rest = 44, and the small extremes, (none + 8 VC +
-# 2 MP) × 2 CFL factors = 22.
-@pytest.mark.parametrize("configfile, simulations", [(None, 156), ("config/paper.yaml", 102)])
+# wall terms = 22 study runs; 4 ensemble members of each setting the claims read under the
+# restore reading (tunnel: none + 3 VC + 3 MP; blocks: none + VC + MP) = 40; those settings
+# under both readings at the other resolution (tunnel 10, blocks 4) = 14; + 3 identity + 3
+# radius runs = 82. paper: the paper's experiments, 2 scenes × (none + 3 VC in one reading +
+# 3 MP) + the literal profile = 15, no members, 7 + 3 at the default scale, + 3 + 3 = 31.
+# Both add the small trade-off sweep, (none + 2 VC × 2 starts of ω + MP) × (2 + 1) settings
+# on Taylor–Green and on the cylinder, (none + 2 VC + MP) × (1 + 1) on the column at rest =
+# 44, and the small extremes, (none + 8 VC + 2 MP) × 2 CFL factors = 22.
+@pytest.mark.parametrize("configfile, simulations", [(None, 148), ("config/paper.yaml", 97)])
 def test_default_and_paper_studies_plan(tmp_path, configfile, simulations):
     args = ["--cores", "2", "-n"] + (["--configfile", str(ROOT / configfile)] if configfile else [])
     res = snakemake(tmp_path, *args)
@@ -382,7 +419,8 @@ def _tables(plan, curves, phases=None):
         runs.append({"group": "study", "scene": run.scene, "method": run.method,
                      "path": run.path, "status": "completed", "particle_radius": 0.1,
                      "density0": 1000.0, "end_time": 4.0, "end_time_reached": 4.0,
-                     "us_per_particle_step": sum(ph.values()), **ph})
+                     "us_per_particle_step": sum(ph.values()), "steps": 1000,
+                     "loop_cpu_seconds": 10.0, **ph})
     return pd.concat(energy, ignore_index=True), pd.DataFrame(runs)
 
 

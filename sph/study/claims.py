@@ -20,7 +20,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .plan import compared_run, fmt_value, param_value, grid_series, label_of, primary_of, swept_methods
+from ..schema import ConfigError
+from .plan import (compared_run, fmt_value, grid_series, label_of, load_run_scene, param_value,
+                   primary_of, swept_methods)
 
 # the paper's claims 3-6 are about these two methods (registry names)
 MP, VC = "micropolar", "velocity_correction"
@@ -46,7 +48,7 @@ def part(name, verdict, evidence, value=None, runs=(), measure=""):
     runs = [r for r in runs if r is not None]
     return {"name": name, "verdict": verdict, "evidence": evidence, "value": value,
             "measure": measure, "runs": [r.path for r in runs],
-            "labels": {r.path: f"{r.scene} {r.label}" for r in runs}}
+            "labels": {r.path: r.label for r in runs}}
 
 
 def ensemble_part(members):
@@ -76,9 +78,12 @@ def ensemble_part(members):
         tally = f"{n} members: {holds} hold, {len(measured) - holds} do not"
         na = [p for p in ps if p["verdict"] not in (HOLDS, FAILS)]
         if na:
-            reasons = list(dict.fromkeys(p["evidence"] for p in na))
-            tally += f", {len(na)} not measured ({'; '.join(reasons[:2])}" + \
-                (f"; and {len(reasons) - 2} more" if len(reasons) > 2 else "") + ")"
+            reasons = [r for r in dict.fromkeys(p["evidence"] for p in na)
+                       if r != first["evidence"]]         # seed 0's is shown beside the tally
+            tally += f", {len(na)} not measured" + (
+                f" ({'; '.join(reasons[:2])}" + (f"; and {len(reasons) - 2} more" if
+                                                 len(reasons) > 2 else "") + ")" if reasons
+                else " (as seed 0)" if first["verdict"] not in (HOLDS, FAILS) else "")
         common = [path for path in first["runs"] if all(path in p["runs"] for p in ps)]
         if common:
             names = [first["labels"][path] for path in common]
@@ -429,14 +434,36 @@ def claim4(data, cfg):
                                                                      "VC peak height")]
     i = int(np.argmax(ek))
     peak0 = float(base["kinetic_energy"].max())
+    t0 = float(base["time"].to_numpy()[int(np.argmax(base["kinetic_energy"].to_numpy()))])
     height = ek[i] / peak0 if peak0 > 0 else math.nan
     parts.append(part("VC peak time", HOLDS if lo <= t[i] <= hi else FAILS,
-                      f"max E_kin at t = {fmt(t[i])} s (window [{lo:g}, {hi:g}] s)", float(t[i]),
-                      [none, vc], f"time of the maximum, s (in [{lo:g}, {hi:g}])"))
+                      f"max E_kin at t = {fmt(t[i])} s (window [{lo:g}, {hi:g}] s); SSPH's at "
+                      f"{fmt(t0)} s" + block_events(none), float(t[i]), [none, vc],
+                      f"time of the maximum, s (in [{lo:g}, {hi:g}])"))
     parts.append(part("VC peak height", HOLDS if ek[i] > peak0 else FAILS,
                       f"max E_kin {fmt(ek[i])} J vs SSPH's max {fmt(peak0)} J (×{fmt(height)})",
                       height, [none, vc], "× SSPH's maximum (> 1)"))
     return parts
+
+
+def block_events(run):
+    """'; the blocks enter the water at t = a s and stop at the floor at b s' for a scene with
+    falling solids (y = y0 − ½gt² from rest), from its resolved table; '' otherwise."""
+    try:
+        scene = load_run_scene(run)
+    except ConfigError:          # a scene this build cannot load: no events to state
+        return ""
+    g = float(np.linalg.norm(scene["gravity"]))
+    falling = [b for b in scene["boundaries"] if b.get("motion") == "fall"]
+    if not falling or not scene["fluid_blocks"] or g <= 0:
+        return ""
+    d = 2 * scene["particle_radius"]
+    top = max(f["max"][1] for f in scene["fluid_blocks"] if f["type"] == "box")
+    bottom = min(b["min"][1] for b in falling)
+    floor = min(b["floor"] for b in falling) + 2 * d
+    enter = math.sqrt(2 * max(bottom - top, 0.0) / g)
+    stop = math.sqrt(2 * max(bottom - floor, 0.0) / g)
+    return f"; the blocks enter the water at t = {fmt(enter)} s and stop at the floor at {fmt(stop)} s"
 
 
 def _late(df, frac):
@@ -541,8 +568,9 @@ def claim6(data, cfg):
             if math.isfinite(x):
                 per.setdefault(run.method, []).append((x, run))
     if VC not in per:
-        return [part("VC cost", NA, "no finished VC run with a none run of the same scene "
-                                    f"(and a {TURBULENCE_PHASE} column)")]
+        return [part("VC cost per step", NA, "no finished VC run with a none run of the same "
+                                             f"scene (and a {TURBULENCE_PHASE} column)"),
+                whole_run_cost(data, cfg)]
     xs = per[VC]
     worst = max(xs, key=lambda t: t[0])
     ev = (f"VC's turbulence phase adds {fmt(100 * np.median([x for x, _ in xs]))} % (median), "
@@ -553,8 +581,55 @@ def claim6(data, cfg):
             continue
         ev += (f"; {label_of(method)} adds {fmt(100 * np.median([x for x, _ in per[method]]))} % "
                f"(median)" if method in per else f"; {label_of(method)} not measured")
-    return [part("VC cost", HOLDS if worst[0] <= limit else FAILS, ev, worst[0],
-                 [r for _, r in xs], f"worst extra share of the step (≤ {limit:g})")]
+    return [part("VC cost per step", HOLDS if worst[0] <= limit else FAILS, ev, worst[0],
+                 [r for _, r in xs], f"worst extra share of the step (≤ {limit:g})"),
+            whole_run_cost(data, cfg)]
+
+
+def cpu_ratio(data, run):
+    """(CPU time of run's loop / its scene's none run's, steps ratio), or a reason string:
+    time to solution, every phase, extra iterations and extra steps included. CPU time over
+    every thread counts the work done, not the time spent waiting for a busy host."""
+    base = data.plan.baseline(run.scene)
+    if bad := data.unusable([base, run]):
+        return bad
+    b, r = data.runs[base.path], data.runs[run.path]
+    if not (_finite(b.get("loop_cpu_seconds")) and _finite(r.get("loop_cpu_seconds"))) or \
+            float(b["loop_cpu_seconds"]) <= 0:
+        return f"no loop CPU time in {run.label}'s or none's run.json"
+    steps = float(r["steps"]) / float(b["steps"]) if _finite(b.get("steps")) and \
+        float(b["steps"]) > 0 and _finite(r.get("steps")) else math.nan
+    return float(r["loop_cpu_seconds"]) / float(b["loop_cpu_seconds"]), steps
+
+
+def whole_run_cost(data, cfg):
+    """Claim 6 as time to solution: the compared VC run's loop CPU time over SSPH's on the
+    same scene and end time, on every study scene; the worst scene decides."""
+    limit = cfg["claims"]["negligible_cost"]
+    name = "VC time to solution"
+    scenes = list(dict.fromkeys(r.scene for r in data.plan.study()))
+    found, why, runs = [], [], []
+    for scene in scenes:
+        vc = compared_run(data.plan, scene, VC)
+        if vc is None:
+            continue
+        runs += [data.plan.baseline(scene), vc]
+        got = cpu_ratio(data, vc)
+        if isinstance(got, str):
+            why.append(f"{scene}: {got}")
+            continue
+        extra = [f"{label_of(m)} ×{fmt(g[0])}" for m in swept_methods() if m != VC
+                 for g in [cpu_ratio(data, compared_run(data.plan, scene, m))]
+                 if compared_run(data.plan, scene, m) is not None and not isinstance(g, str)]
+        found.append((got[0] - 1, scene, got[1], extra))
+    if not found or why:
+        return part(name, NA, "; ".join(why) or "no compared VC run", runs=runs)
+    worst = max(found)
+    ev = "; ".join(f"{sc}: ×{fmt(1 + x)} SSPH's CPU time ({fmt(steps)}× its steps"
+                   + (", " + ", ".join(ex) if ex else "") + ")" for x, sc, steps, ex in found)
+    return part(name, HOLDS if worst[0] <= limit else FAILS,
+                ev + f" (negligible: ≤ ×{1 + limit:g})", worst[0], runs,
+                f"worst extra CPU time over SSPH's (≤ {limit:g})")
 
 
 # --- 7: radius --------------------------------------------------------------------------------
@@ -589,7 +664,46 @@ def claim7(data, cfg):
         ev += f"; loss ∝ r^{fmt(slope, 2)} (eq. 5: r²)"
     if bad:
         ev += "; left out: " + "; ".join(bad)
-    return [part("loss vs radius", HOLDS if ok else FAILS, ev, runs=[p[3] for p in pts])]
+    runs = [p[3] for p in pts]
+    parts = [part("loss vs radius", HOLDS if ok else FAILS, ev + " (any consistent scheme's "
+                  "error grows with r: this part cannot tell eq. 5 from another cause)",
+                  runs=runs)]
+    k = cfg["claims"]["spin_energy_factor"]
+    ratios = [(p[0], p[1] / f, f) for p in pts for f in [spin_fraction(p[3])] if f > 0]
+    if len(ratios) < len(pts):
+        return parts + [part("loss is eq. 5's spin energy", NA, "the scene is not a rigid "
+                             "rotation of a fluid lattice", runs=runs)]
+    ok = all(1 / k <= x <= k for _, x, _ in ratios)
+    mean = math.exp(float(np.mean([math.log(x) for _, x, _ in ratios]))) \
+        if all(x > 0 for _, x, _ in ratios) else math.nan
+    parts.append(part("loss is eq. 5's spin energy", HOLDS if ok else FAILS,
+                      "lost / Σ½J_iΩ² (J_i = m d²/6, the spin a particle of side d would hold) = "
+                      + ", ".join(f"r = {fmt(r)} m: {fmt(100 * l, 3)} % / {fmt(100 * f, 3)} % = "
+                                  f"×{fmt(x)}" for (r, x, f), l in zip(ratios, losses))
+                      + f" (eq. 5 explains the loss if within ×[{fmt(1 / k)}, {fmt(k)}])",
+                      mean, runs, f"geometric mean of lost / spin energy (in [{fmt(1 / k)}, "
+                                  f"{fmt(k)}] at every r)"))
+    return parts
+
+
+def spin_fraction(run):
+    """Eq. 5's energy share of a rigidly rotating lattice: Σ ½ J_i |Ω|² over Σ ½ m |Ω × x|²
+    with J_i = m d²/6 (a cube of side d about any axis through its centre), the energy the
+    particles' missing rotational degrees of freedom would hold; 0 if the run's scene is not
+    a rigid rotation."""
+    from ..scenes.build import fluid_lattice
+    try:
+        scene = load_run_scene(run)
+    except ConfigError:
+        return 0.0
+    iv = scene["initial_velocity"]
+    if iv["type"] != "rigid_rotation" or not scene["fluid_blocks"]:
+        return 0.0
+    d = 2 * scene["particle_radius"]
+    x = np.concatenate([fluid_lattice(b, d) for b in scene["fluid_blocks"]])
+    omega = np.array(iv["angular_velocity"], dtype=float)
+    v2 = (np.cross(omega, x - np.array(iv["center"])) ** 2).sum(axis=1).mean()
+    return float(d * d / 6 * (omega @ omega) / v2) if v2 > 0 else 0.0
 
 
 @dataclasses.dataclass(frozen=True)

@@ -101,6 +101,7 @@ def cost_row(meta, energy):
         "steps": steps, "n_fluid_final": int(energy["n_fluid"].iloc[-1]),
         "n_fluid_mean": float(energy["n_fluid"].mean()),
         "setup_seconds": meta.get("setup_seconds"), "loop_seconds": loop,
+        "loop_cpu_seconds": meta.get("loop_cpu_seconds"),
         "ms_per_step": 1e3 * loop / steps if steps else math.nan,
         "fluid_particle_steps_per_second": fps,
         "us_per_particle_step": 1e6 / fps if fps > 0 else math.nan,

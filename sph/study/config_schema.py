@@ -176,6 +176,9 @@ CONFIG_SCHEMA = {
                                  "E_kin >= this x SSPH's ...", lo=1),
         "equilibrium_slope": Key("float", -0.1, "claim 5: ... and a late relative slope "
                                  "d(ln E)/dt >= this", "1/s"),
+        "spin_energy_factor": Key("float", 2.0, "claim 7: eq. 5 explains SSPH's loss if the "
+                                  "energy lost is within this factor of the particles' missing "
+                                  "spin energy Σ½J_iΩ² at every radius", lo=1),
         "negligible_cost": Key("float", 0.1, "claim 6: VC's extra time per fluid-particle "
                                "step, as a fraction of SSPH's", lo=0, lo_open=True),
     },

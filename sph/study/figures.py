@@ -91,18 +91,19 @@ def _band(ax, plan, run, series, status, quantity, color):
 
 def figure5(plan, etab, runs_tab, out, dpi=None):
     """Falling blocks: kinetic energy over time, none vs MP vs VC (the compared pair), each
-    with its ensemble's min–max band."""
+    with its ensemble's min–max band (etab: the runs' and their members' rows). Returns
+    {run label: members in its band (1: no band)}."""
     scene = plan.config["figures"]["blocks_scene"]
     series, status = _runs(etab), _status(runs_tab)
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    drawn = 0
+    drawn = {}
     for run in compare_runs(plan, scene):
         if run is None or run.path not in series:
             continue
         n = _band(ax, plan, run, series, status, "kinetic_energy", color_of(run.method))
         _plot(ax, series[run.path], status.get(run.path),
               run.label + (f" (band: {n} members)" if n > 1 else ""), color=color_of(run.method))
-        drawn += 1
+        drawn[run.label] = n
     if not drawn:
         _empty(ax, f"no finished runs of {scene}")
     else:
@@ -112,6 +113,7 @@ def figure5(plan, etab, runs_tab, out, dpi=None):
         _clip(ax)
     ax.set_title(f"Figure 5: kinetic energy of the fluid, {scene}")
     save(fig, out, dpi)
+    return drawn
 
 
 def grid(plan, etab, runs_tab, scene, quantity, out, dpi=None):
@@ -236,17 +238,20 @@ def radius(plan, etab, runs_tab, out, dpi=None):
 
 
 def make_all(plan, energy_csv, runs_csv, outs, style=None, dpi=None):
-    """Every matplotlib figure; outs: key -> path, keys from plan.figure_specs."""
+    """Every matplotlib figure; outs: key -> path, keys from plan.figure_specs. Returns
+    {key: what the figure reports drawing} (Figure 5: the members in each run's band)."""
     use_style(style)
     etab, runs_tab = pd.read_csv(energy_csv), pd.read_csv(runs_csv)
     study = etab[etab["group"] == "study"] if len(etab) else etab
     specs = {s.key: s for s in figure_specs(plan)}
+    drawn = {}
     for key, path in outs.items():
         spec = specs.get(key)
         if spec is None:
             raise ValueError(f"unknown figure {key!r}")
-        if spec.kind == "figure5":
-            figure5(plan, study, runs_tab, path, dpi)
+        if spec.kind == "figure5":                   # the runs and their ensemble members
+            members = etab[etab["group"].isin(["study", "members"])] if len(etab) else etab
+            drawn[key] = figure5(plan, members, runs_tab, path, dpi)
         elif spec.kind == "grid":
             grid(plan, study, runs_tab, spec.scene, spec.quantity, path, dpi)
         elif spec.kind == "profiles":
@@ -256,6 +261,7 @@ def make_all(plan, energy_csv, runs_csv, outs, style=None, dpi=None):
         elif spec.kind == "radius":
             radius(plan, etab[etab["group"] == "radius"] if len(etab) else etab, runs_tab,
                    path, dpi)
+    return drawn
 
 
 # --- the sweeps (sph.study.sweeps): Pareto fronts and stability maps ---------------------------
@@ -313,7 +319,7 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
         ok = t[(t["status"] == "completed")]
         values = ok[m].astype(float) if len(ok) else pd.Series(dtype=float)
         if not ((values > 0) & np.isfinite(values)).any() or \
-                not (ok["loop_seconds"].astype(float) > 0).any():
+                not (ok["cost_seconds"].astype(float) > 0).any():
             _empty(ax, f"{entry}: no finished run has a {m.replace('_', ' ')}")
             continue
         for (method, others), rows in families(ok).items():
@@ -321,17 +327,17 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
             c = color_of(method) or "#333333"
             # VC started from ω = ½∇×v: a diamond beside the square of the default start
             vort = any(k == "initial_omega" and v == "vorticity" for k, v in others)
-            ax.scatter(df["loop_seconds"], df[m], marker="D" if vort else _MARKERS.get(method, "D"),
+            ax.scatter(df["cost_seconds"], df[m], marker="D" if vort else _MARKERS.get(method, "D"),
                        s=28,
                        facecolor="none" if any(v == "increment" for _, v in others) else c,
                        edgecolor=c, label=_family_label(method, others))
-        front = pareto_front(ok["loop_seconds"], ok[m]) if len(ok) else []
+        front = pareto_front(ok["cost_seconds"], ok[m]) if len(ok) else []
         if front:
             f = ok.iloc[front]
-            ax.step(f["loop_seconds"], f[m], where="post", color="0.3", lw=1, ls="--",
+            ax.step(f["cost_seconds"], f[m], where="post", color="0.3", lw=1, ls="--",
                     label="Pareto front")
             for _, row in f.iterrows():       # name the settings on the front
-                ax.annotate(_point_text(row, axis_columns, usual), (row["loop_seconds"], row[m]),
+                ax.annotate(_point_text(row, axis_columns, usual), (row["cost_seconds"], row[m]),
                             textcoords="offset points", xytext=(4, 4), fontsize=6.5,
                             color="0.25")
         div = t[t["status"] == "diverged"]
@@ -341,7 +347,7 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
         ax.set_xscale("log")
         ax.set_yscale("log")
         _plain_log_ticks(ax)
-        ax.set_xlabel("cost: loop wall time (s)")
+        ax.set_xlabel("cost: loop CPU time (s)")
         ax.set_ylabel(MEASURE_TEXT.get(m, m))
         ax.set_title(f"{entry}: {m.replace('_', ' ')}")
         if len(ok):

@@ -266,11 +266,12 @@ def build_plan(config, check=True):
     members = _ensemble_members(config, runs, add)
     res = config["checks"]["resolution"]
     if res["enabled"]:
-        for n, sc in enumerate(config["scenes"]):
-            ov = [("scale", res["scale"])] + _dotted(sc.get("overrides")) + _dotted(res["overrides"])
-            where = f"checks.resolution (scene {key_name(sc['name'])})"
-            for run in [r for r in list(runs.values()) if r.group == "study" and r.scene == sc["name"]]:
-                add("coarse", run.scene, run.method, run.params, ov, where)
+        entries = {sc["name"]: sc for sc in config["scenes"]}
+        for run in claim_settings(Plan(dict(runs), [], config), readings=None):
+            ov = [("scale", res["scale"])] + _dotted(entries[run.scene].get("overrides")) + \
+                _dotted(res["overrides"]) + _unframed(config, run.scene)
+            add("coarse", run.scene, run.method, run.params, ov,
+                f"checks.resolution (scene {key_name(run.scene)})")
 
     idc = config["checks"]["identity"]
     if idc["enabled"]:
@@ -302,12 +303,15 @@ def build_plan(config, check=True):
     return plan
 
 
-def ensemble_settings(plan):
-    """The study runs the claims read, which get an ensemble: on the tunnel scene the none
-    run and every grid series (claims 2-3), on the blocks scene the none run and the compared
-    runs (claims 4-5), each under every reading in ensemble.readings."""
+def claim_settings(plan, readings):
+    """The study runs claims 2-6 read: on the tunnel scene the none run and every grid series
+    (claims 2-3), on the blocks scene the none run and the compared runs (claims 4-5), each
+    under every given reading of eq. 8 (None: every reading the study ran). These get an
+    ensemble (ensemble.readings) and are run again at the other resolution (every reading)."""
     cfg = plan.config
-    readings = cfg["ensemble"]["readings"]
+    if readings is None:
+        readings = list(dict.fromkeys(param_value(r, "reading") for r in plan.study()
+                                      if param_value(r, "reading") is not None))
     tunnel, blocks = cfg["figures"]["tunnel_scene"], cfg["figures"]["blocks_scene"]
     out = [plan.baseline(tunnel), plan.baseline(blocks)]
     for method in swept_methods():
@@ -326,6 +330,12 @@ def ensemble_settings(plan):
     return list(seen.values())
 
 
+def _unframed(config, scene):
+    """No frames for a member or other-resolution run of a scene whose frames no claim reads
+    (only the tunnel's roughness, claims 2-3, comes from frames; Figures 1 and 4 draw seed 0)."""
+    return [] if scene == config["figures"]["tunnel_scene"] else [("frames.fps", 0.0)]
+
+
 def _ensemble_members(config, runs, add):
     """Add members 1 .. members-1 of every ensemble setting; returns {path: [member paths]}."""
     ens = config["ensemble"]
@@ -333,11 +343,12 @@ def _ensemble_members(config, runs, add):
         return {}
     plan = Plan(dict(runs), [], config)
     members = {}
-    for run in ensemble_settings(plan):
+    for run in claim_settings(plan, ens["readings"]):
         members[run.path] = []
         for k in range(1, ens["members"]):
             m = add("members", run.scene, run.method, run.params,
-                    run.overrides + [("seed", k), ("perturbation", ens["perturbation"])],
+                    run.overrides + [("seed", k), ("perturbation", ens["perturbation"])]
+                    + _unframed(config, run.scene),
                     f"ensemble (member {k} of {run.path})", extra_tag=(f"seed={k}",), check=False)
             m.seed = k
             members[run.path].append(m.path)

@@ -113,7 +113,7 @@ SWEEP_TEXT = {
                  "is measured against a known answer (docs/methods.md §7): the exact Taylor–Green "
                  "decay, the kinetic energy a rigid rotation keeps, a column at rest; a scene "
                  "without one against the sweep's finest none run.",
-        "caption": "Error against cost (loop wall time on this machine), log–log; one marker "
+        "caption": "Error against cost (the loop's CPU time on this machine), log–log; one marker "
                    "per method (filled: restore reading, open: increment), the dashed step is "
                    "the Pareto front: no run is both cheaper and more accurate than a point on "
                    "it; its points are named by method and by the axis values that differ from "
@@ -122,7 +122,7 @@ SWEEP_TEXT = {
         "columns": ["scene", "label", "status", "particle_radius", "velocity_error",
                     "energy_error", "floor_pressure", "rest_speed",
                     "enstrophy_ratio",
-                    "loop_seconds", "fluid_particle_steps", "peak_rss_mb"],
+                    "cpu_seconds", "loop_seconds", "fluid_particle_steps", "peak_rss_mb"],
     },
     "extremes": {
         "title": "Stability",

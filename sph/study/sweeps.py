@@ -161,10 +161,15 @@ def _param_keys(runs):
 
 
 def _cost(meta):
+    """A run's cost: cost_seconds is the loop's CPU time over every thread (the work done,
+    which another job on the host barely changes), its wall time for a run.json without it."""
     loop = float(meta.get("loop_seconds") or 0.0)
+    cpu = meta.get("loop_cpu_seconds")
+    cpu = float(cpu) if cpu is not None else math.nan
     return {"status": meta.get("status"), "reason": meta.get("reason", ""),
             "end_time_reached": meta.get("end_time_reached"), "steps": meta.get("steps"),
-            "n_fluid": meta.get("n_fluid"), "loop_seconds": loop,
+            "n_fluid": meta.get("n_fluid"), "loop_seconds": loop, "cpu_seconds": cpu,
+            "cost_seconds": cpu if math.isfinite(cpu) else loop,
             "fluid_particle_steps": float(meta.get("fluid_particle_steps_per_second") or 0) * loop,
             "peak_rss_mb": meta.get("peak_rss_mb", math.nan),
             "mean_density_iterations": meta.get("mean_density_iterations")}
@@ -304,17 +309,17 @@ def tradeoff_answers(table, cfg, thresholds=(0.05, 0.2)):
                 best = ok.loc[ok[measure].idxmin()] if not ok.empty else None
                 lines.append(f"No setting reaches {MEASURE_TEXT[measure]} ≤ {thr:.0%}"
                              + (f" (the best: {best[measure]:.3g}, {setting_text(best, keys)}, "
-                                f"{best['loop_seconds']:.3g} s)." if best is not None else "."))
+                                f"{best['cost_seconds']:.3g} s)." if best is not None else "."))
             else:
-                c = good.loc[good["loop_seconds"].idxmin()]
+                c = good.loc[good["cost_seconds"].idxmin()]
                 lines.append(f"Cheapest setting with {MEASURE_TEXT[measure]} ≤ {thr:.0%}: "
-                             f"{setting_text(c, keys)} ({c[measure]:.3g}, {c['loop_seconds']:.3g} s "
-                             f"of loop).")
+                             f"{setting_text(c, keys)} ({c[measure]:.3g}, {c['cost_seconds']:.3g} s "
+                             f"of CPU).")
         none = ok[ok["method"] == "none"]
         beats = []
         for _, r in ok[ok["method"] != "none"].iterrows():
             finer = none[(none["particle_radius"] < r["particle_radius"] - 1e-12)
-                         & (none["loop_seconds"] > r["loop_seconds"])
+                         & (none["cost_seconds"] > r["cost_seconds"])
                          & (none[measure] >= r[measure])]
             if not finer.empty:
                 n = finer.loc[finer[measure].idxmin()]
@@ -326,12 +331,12 @@ def tradeoff_answers(table, cfg, thresholds=(0.05, 0.2)):
                 if k in none and pd.notna(r.get(k)):
                     same = same[np.isclose(same[k].astype(float), float(r[k]))]
             own = (f"; none at that run's own setting: {same[measure].iloc[0]:.3g} in "
-                   f"{same['loop_seconds'].iloc[0]:.3g} s" if len(same) == 1 else "")
+                   f"{same['cost_seconds'].iloc[0]:.3g} s" if len(same) == 1 else "")
             lines.append(f"{len(beats)} coarse VC/MP run(s) reach the accuracy of a finer none "
                          f"run at less cost; the most accurate: {setting_text(r, keys)} "
-                         f"({r[measure]:.3g} in {r['loop_seconds']:.3g} s) against none at "
+                         f"({r[measure]:.3g} in {r['cost_seconds']:.3g} s) against none at "
                          f"particle_radius = {fmt_value(n['particle_radius'])} ({n[measure]:.3g} "
-                         f"in {n['loop_seconds']:.3g} s){own}.")
+                         f"in {n['cost_seconds']:.3g} s){own}.")
         else:
             lines.append("No coarse VC or MP run reaches the accuracy of a finer none run at "
                          "less cost.")
