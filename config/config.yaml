@@ -61,9 +61,9 @@ renders:                  # pyvista off screen (Mesa EGL); placeholders with the
   timeout: 600            # s for the render subprocess
 
 ensemble:                 # the claims' uncertainty: each setting the claims read runs this many
-  members: 5              # times, seed 0 as built and seeds 1-4 with every initial and emitted
-  perturbation: 1.0e-4    # fluid position moved by up to this × d per axis (seeded, bitwise
-  readings: [restore]     # reproducible); the VC readings whose runs get members
+  members: 5              # more times (seeds 1-5), every initial and emitted fluid position
+  perturbation: 1.0e-4    # moved by up to this × d per axis (seeded, bitwise reproducible),
+  readings: [restore]     # beside the run as built (seed 0); the VC readings that get members
 
 checks:
   resolution:             # claims 2-6 judged again at the ci scale (r = 0.5 m tunnel, 0.15 m

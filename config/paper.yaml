@@ -34,7 +34,7 @@ figures:
   dpi: 150
 
 ensemble:                   # one run per setting: five members of each would take the
-  members: 1                # paper's scale ~5 times as long (the default study has them)
+  members: 0                # paper's scale ~6 times as long (the default study has them)
 
 checks:
   resolution:               # the other resolution: the default scale (r = 0.25 m, 0.1 m)

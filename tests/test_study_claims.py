@@ -138,8 +138,8 @@ def test_claim6_cost(plan, tmp_path):
 
 def test_claim6_whole_run_cpu_time_against_ssph(plan, tmp_path):
     """The compared VC run's loop CPU time over SSPH's on the same scene and seed: ×1.05
-    on both scenes holds (≤ ×1.1); ×1.2 on the blocks alone does not; members at ×1.02-1.18
-    straddle ×1.1: inconclusive, the spread reported."""
+    on both scenes holds (≤ ×1.1); ×1.2 on the blocks alone does not; members (seeds 1-5) at
+    ×1.06-1.22 straddle ×1.1: inconclusive, the spread reported."""
     blocks = plan.config["figures"]["blocks_scene"]
 
     def cpu(blocks_factor):
@@ -150,8 +150,8 @@ def test_claim6_whole_run_cpu_time_against_ssph(plan, tmp_path):
         c = verdicts(plan, tmp_path, radius_loss=lambda r: r, cpu=cpu(factor))[6]
         whole = [p for p in c["parts"] if p["name"] == "VC time to solution"][0]
         assert whole["verdict"] == want, whole["evidence"]
-    assert whole["value"]["min"] == pytest.approx(0.05) and \
-        whole["value"]["max"] == pytest.approx(0.18), whole["value"]
+    assert whole["value"]["min"] == pytest.approx(0.06) and \
+        whole["value"]["max"] == pytest.approx(0.22), whole["value"]
 
 
 def test_claim7_loss_grows_with_radius(plan, tmp_path):
@@ -358,19 +358,21 @@ def _blocks_energy(mp_factor):
 
 
 def test_a_spread_that_straddles_the_threshold_is_inconclusive(plan, tmp_path):
-    """MP's time-mean E_kin at ×0.97, 0.99, 1.01, 1.03, 1.05 SSPH's over the five members
-    (each member against the SSPH run of its own seed): claim 4's MP part is inconclusive,
-    its median ×1.01 and spread 0.97–1.05 reported; all five at ×1.01–1.09: holds; all at
-    ×0.91–0.99: does not hold."""
-    assert max(len(v) for v in plan.members.values()) == 4
-    for shift, want in ((0.97, INCONCLUSIVE), (1.01, HOLDS), (0.91, FAILS)):
+    """MP's time-mean E_kin at ×0.97, 0.99, 1.01, 1.03, 1.05 SSPH's over the five members,
+    seeds 1-5 (each member against the SSPH run of its own seed): claim 4's MP part is
+    inconclusive, its median ×1.01 and spread 0.97–1.05 reported; all five at ×1.01–1.09:
+    holds; all at ×0.91–0.99: does not hold. The as-built run (seed 0, here at ×0.95, ×0.99
+    and ×0.89) is shown beside them and does not decide."""
+    assert {len(v) for v in plan.members.values()} == {5}
+    for shift, want in ((0.95, INCONCLUSIVE), (0.99, HOLDS), (0.89, FAILS)):
         c = verdicts(plan, tmp_path / str(shift), radius_loss=lambda r: r,
                      kinetic=_blocks_energy(lambda run: shift + 0.02 * run.seed))[4]
         mp = by_method(c)["MP"]
         assert mp["verdict"] == want and mp["members"] == 5 and mp["measured"] == 5, mp
-        assert mp["value"]["min"] == pytest.approx(shift, rel=1e-9)
-        assert mp["value"]["max"] == pytest.approx(shift + 0.08, rel=1e-9)
-        assert mp["value"]["median"] == pytest.approx(shift + 0.04, rel=1e-9)
+        assert mp["value"]["min"] == pytest.approx(shift + 0.02, rel=1e-9)
+        assert mp["value"]["max"] == pytest.approx(shift + 0.10, rel=1e-9)
+        assert mp["value"]["median"] == pytest.approx(shift + 0.06, rel=1e-9)
+        assert f"×{shift:g}" in mp["as_built"], mp["as_built"]
         assert c["verdict"] == want, c["evidence"]         # VC's parts hold throughout
 
 
@@ -378,7 +380,8 @@ def test_a_diverged_member_never_enters_the_spread(plan, tmp_path):
     """Member 2 of the compared VC run on the blocks blows up at 2.5 s (its runaway mean would
     be far above SSPH's): VC's part of claim 4 is judged on the other four (×1.05 each), its
     spread is theirs, and the evidence names the diverged member. Three of five diverged
-    leave fewer than half measured: not measurable."""
+    leave fewer than half measured: not measurable. The as-built run diverging alone changes
+    nothing in the members' verdict."""
     blocks = plan.config["figures"]["blocks_scene"]
     kinetic = _blocks_energy(lambda run: 1.05)
     c = verdicts(plan, tmp_path / "one", radius_loss=lambda r: r, kinetic=kinetic,
@@ -389,22 +392,26 @@ def test_a_diverged_member_never_enters_the_spread(plan, tmp_path):
     assert "1 not measured" in vc["evidence"] and "diverged at t = 2.5 s" in vc["evidence"]
     c = verdicts(plan, tmp_path / "three", radius_loss=lambda r: r, kinetic=kinetic,
                  diverged=_divergence_at(blocks, "velocity_correction", 0.4, 2.5,
-                                         seeds={0, 1, 3}))[4]
+                                         seeds={1, 3, 5}))[4]
     vc = [p for p in c["parts"] if p["name"].startswith("VC") and "SSPH" in p["name"]][0]
     assert vc["verdict"] == NA and vc["measured"] == 2, vc
     assert c["verdict"] == NA
+    c = verdicts(plan, tmp_path / "built", radius_loss=lambda r: r, kinetic=kinetic,
+                 diverged=_divergence_at(blocks, "velocity_correction", 0.4, 2.5, seeds={0}))[4]
+    vc = [p for p in c["parts"] if p["name"].startswith("VC") and "SSPH" in p["name"]][0]
+    assert vc["verdict"] == HOLDS and vc["measured"] == 5 and "diverged" in vc["as_built"], vc
 
 
 def test_members_disagreeing_on_a_series_make_claim2_inconclusive(plan, tmp_path):
     """Claim 2 pairs member k of every grid run (the same seed): enstrophy rising with α in
-    members 0-3 and falling in member 4 is inconclusive, not holds."""
+    members 1-3 and falling in members 4-5 is inconclusive, not holds."""
     tunnel = plan.config["figures"]["tunnel_scene"]
     ens = lambda run, t: 1.0 + (param(run) if run.seed < 4 or run.scene != tunnel
                                 else -0.5 * param(run)) + 0 * t
     c = verdicts(plan, tmp_path, enstrophy=ens, radius_loss=lambda r: r)[2]
     parts = {p["name"].split(" (")[0]: p for p in c["parts"]}
     assert parts["VC enstrophy rises"]["verdict"] == INCONCLUSIVE, parts
-    assert parts["VC enstrophy rises"]["holds"] == 4
+    assert parts["VC enstrophy rises"]["holds"] == 3
     assert c["verdict"] == INCONCLUSIVE
 
 

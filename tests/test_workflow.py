@@ -111,7 +111,7 @@ def test_ensemble_members_start_perturbed_and_enter_the_claims(study):
     results = work / "results"
     runs = pd.read_csv(results / "tables" / "runs.csv")
     members = runs[runs["group"] == "members"]
-    assert len(members) == 2 * 3                              # 2 seeds × 3 settings
+    assert len(members) == 3 * 3                              # seeds 1-3 × 3 settings
     for row in members.itertuples():
         meta = json.loads((results / row.path / "run.json").read_text())
         seed = int(row.path.rsplit("seed=", 1)[1])
@@ -374,15 +374,15 @@ def test_surface_roughness_matches_naive():
 
 
 # default: 2 scenes × (none + 3 VC × 2 readings + 3 MP) + the literal profile + MP without
-# wall terms = 22 study runs; 4 ensemble members of each setting the claims read under the
-# restore reading (tunnel: none + 3 VC + 3 MP; blocks: none + VC + MP) = 40; those settings
+# wall terms = 22 study runs; 5 ensemble members of each setting the claims read under the
+# restore reading (tunnel: none + 3 VC + 3 MP; blocks: none + VC + MP) = 50; those settings
 # under both readings at the other resolution (tunnel 10, blocks 4) = 14; + 3 identity + 3
-# radius runs = 82. paper: the paper's experiments, 2 scenes × (none + 3 VC in one reading +
+# radius runs = 92. paper: the paper's experiments, 2 scenes × (none + 3 VC in one reading +
 # 3 MP) + the literal profile = 15, no members, 7 + 3 at the default scale, + 3 + 3 = 31.
 # Both add the small trade-off sweep, (none + 2 VC × 2 starts of ω + MP) × (2 + 1) settings
 # on Taylor–Green and on the cylinder, (none + 2 VC + MP) × (1 + 1) on the column at rest =
 # 44, and the small extremes, (none + 8 VC + 2 MP) × 2 CFL factors = 22.
-@pytest.mark.parametrize("configfile, simulations", [(None, 148), ("config/paper.yaml", 97)])
+@pytest.mark.parametrize("configfile, simulations", [(None, 158), ("config/paper.yaml", 97)])
 def test_default_and_paper_studies_plan(tmp_path, configfile, simulations):
     args = ["--cores", "2", "-n"] + (["--configfile", str(ROOT / configfile)] if configfile else [])
     res = snakemake(tmp_path, *args)
@@ -399,7 +399,7 @@ def _blocks_plan():
     from sph.study.plan import validate_config
     cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     update_config(cfg, {"scenes": [{"name": "falling_blocks"}], "extra_runs": [],
-                        "ensemble": {"members": 1},
+                        "ensemble": {"members": 0},
                         "checks": {"identity": {"enabled": False}, "resolution": {"enabled": False},
                                    "radius": {"enabled": False}}})
     return validate_config(cfg, check=False)

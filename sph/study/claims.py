@@ -3,11 +3,12 @@
 Every claim gets a verdict — holds, does not hold, inconclusive, not measurable — and the
 numbers it rests on. Each part of a claim compares one number with a threshold (the config's
 `claims` table, defaults in sph.study.config_schema), once per ensemble member: member k of
-every setting starts from the same seeded perturbation (seed k), so a claim is judged on k
+every setting starts from the same seeded perturbation (seed k), so a claim is judged on
 matched sets of runs. A part holds (does not hold) only if every measured member holds (does
 not); members that disagree make it inconclusive; a member whose run diverged or did not
 finish is not measured, and fewer than half the members measured make the part not
-measurable. A claim of several parts does not hold if a part does not hold, and is otherwise
+measurable. The as-built runs (seed 0, the unperturbed lattice) are judged beside them, and
+alone for a part that reads a run without an ensemble. A claim of several parts does not hold if a part does not hold, and is otherwise
 inconclusive, then not measurable, if a part is. The claims are judged again, one run per
 setting, at the other resolution (checks.resolution).
 """
@@ -51,15 +52,21 @@ def part(name, verdict, evidence, value=None, runs=(), measure=""):
             "labels": {r.path: r.label for r in runs}}
 
 
-def ensemble_part(members):
-    """One part judged over its members (the same part from each member's runs, seed 0
-    first; members that read the same runs counted once)."""
+def ensemble_part(members, as_built):
+    """One part judged over its ensemble members (the same part from each member's runs;
+    members that read the same runs counted once), beside the as-built run's (seed 0). A part
+    no member measured with its own runs is the as-built run's alone."""
     seen, ps = set(), []
     for p in members:
         key = tuple(p["runs"])
         if key not in seen:
             seen.add(key)
             ps.append(p)
+    if not ps:
+        return {**as_built, "members": 1, "measured": int(as_built["verdict"] in (HOLDS, FAILS)),
+                "holds": int(as_built["verdict"] == HOLDS), "as_built": as_built["evidence"],
+                "value": _spread([as_built["value"]] if as_built["verdict"] in (HOLDS, FAILS)
+                                 and as_built["value"] is not None else [])}
     first, n = ps[0], len(ps)
     measured = [p for p in ps if p["verdict"] in (HOLDS, FAILS)]
     holds = sum(p["verdict"] == HOLDS for p in measured)
@@ -69,43 +76,49 @@ def ensemble_part(members):
         verdict = HOLDS if holds == len(measured) else FAILS if holds == 0 else INCONCLUSIVE
     vals = sorted(p["value"] for p in measured if p["value"] is not None)
     measure = next((p["measure"] for p in measured if p["measure"]), first["measure"])
-    out = {**first, "verdict": verdict, "measure": measure, "members": n, "measured": len(measured),
-           "holds": holds, "value": None}
-    if vals:
-        out["value"] = {"median": statistics.median(vals), "min": vals[0], "max": vals[-1]}
-    out["seed0"] = first["evidence"]
-    if n > 1:
-        tally = f"{n} members: {holds} hold, {len(measured) - holds} do not"
-        na = [p for p in ps if p["verdict"] not in (HOLDS, FAILS)]
-        if na:
-            reasons = [r for r in dict.fromkeys(p["evidence"] for p in na)
-                       if r != first["evidence"]]         # seed 0's is shown beside the tally
-            tally += f", {len(na)} not measured" + (
-                f" ({'; '.join(reasons[:2])}" + (f"; and {len(reasons) - 2} more" if
-                                                 len(reasons) > 2 else "") + ")" if reasons
-                else " (as seed 0)" if first["verdict"] not in (HOLDS, FAILS) else "")
-        common = [path for path in first["runs"] if all(path in p["runs"] for p in ps)]
-        if common:
-            names = [first["labels"][path] for path in common]
-            tally += "; the same run in every member: " + ", ".join(names[:3]) + \
-                (f" and {len(names) - 3} more" if len(names) > 3 else "")
-        out["tally"] = tally
-        spread = (f"; {measure or 'value'} median {fmt(out['value']['median'])} (min "
-                  f"{fmt(vals[0])}, max {fmt(vals[-1])})") if vals else ""
-        out["evidence"] = f"{first['evidence']} [seed 0] — {tally}{spread}"
+    out = {**first, "verdict": verdict, "measure": measure, "members": n,
+           "measured": len(measured), "holds": holds, "value": _spread(vals),
+           "as_built": f"{as_built['evidence']} ({as_built['verdict']})"}
+    tally = f"{n} members: {holds} hold, {len(measured) - holds} do not"
+    na = [p for p in ps if p["verdict"] not in (HOLDS, FAILS)]
+    if na:
+        reasons = list(dict.fromkeys(p["evidence"] for p in na))
+        tally += f", {len(na)} not measured ({'; '.join(reasons[:2])}" + \
+            (f"; and {len(reasons) - 2} more" if len(reasons) > 2 else "") + ")"
+    common = [path for path in first["runs"] if all(path in p["runs"] for p in ps)]
+    if common:
+        names = [first["labels"][path] for path in common]
+        tally += "; the same run in every member: " + ", ".join(names[:3]) + \
+            (f" and {len(names) - 3} more" if len(names) > 3 else "")
+    out["tally"] = tally
+    spread = (f"; {measure or 'value'} median {fmt(out['value']['median'])} (min "
+              f"{fmt(vals[0])}, max {fmt(vals[-1])})") if vals else ""
+    out["evidence"] = f"{tally}{spread}; as built (seed 0): {out['as_built']}"
     return out
 
 
-def aggregate(per_member):
-    """[[part, ...] per member] -> the parts judged over the members, in first-seen order."""
+def _spread(vals):
+    vals = sorted(vals)
+    return {"median": statistics.median(vals), "min": vals[0], "max": vals[-1]} if vals else None
+
+
+def aggregate(per_member, as_built):
+    """[[part, ...] per member] and the as-built run's [part, ...] -> the parts judged over
+    the members, in the as-built run's order (then any part only a member has)."""
     names, by = [], {}
-    for parts in per_member:
+    for parts in [as_built] + per_member:
         for p in parts:
             if p["name"] not in by:
                 names.append(p["name"])
                 by[p["name"]] = []
+    for parts in per_member:
+        for p in parts:
             by[p["name"]].append(p)
-    return [ensemble_part(by[name]) for name in names]
+    built = {p["name"]: p for p in as_built}
+    return [ensemble_part(by[name], built.get(name) or
+                          {**by[name][0], "verdict": NA, "value": None,
+                           "evidence": "not a part of the as-built runs' judgement"})
+            for name in names]
 
 
 class Data:
@@ -198,14 +211,21 @@ def vc_readings(plan):
 
 
 def member_count(plan):
-    """The number of ensemble members (1 without an ensemble)."""
-    return 1 + max((len(v) for v in plan.members.values()), default=0)
+    """The number of ensemble members (seeds 1 .. N; 0 without an ensemble)."""
+    return max((len(v) for v in plan.members.values()), default=0)
 
 
 def _judge_claim(claim, data, plan, members):
-    """A claim's parts over the members of the plan's view."""
-    return aggregate([claim.judge(data.view(plan.view(member=k, study_group=plan.study_group)),
-                                  plan.config) for k in range(members)])
+    """A claim's parts over the ensemble members of the plan's view, beside the as-built
+    runs'. A part that reads a run with no ensemble is left out of the member views (its
+    member would pair perturbed runs with an as-built one) and stands on the as-built runs."""
+    def judge(k):
+        return claim.judge(data.view(plan.view(member=k, study_group=plan.study_group)),
+                           plan.config)
+    ensembled = {p for paths in plan.members.values() for p in paths}
+    per_member = [[p for p in judge(k) if all(path in ensembled for path in p["runs"])]
+                  for k in range(1, members + 1)]
+    return aggregate(per_member, judge(0))
 
 
 def evaluate(plan, energy, runs, surface, results):
@@ -229,7 +249,7 @@ def evaluate(plan, energy, runs, surface, results):
             entry = {"reading": reading, "verdict": combine(parts), "parts": parts,
                      "evidence": "; ".join(f"{q['name']}: {q['evidence']}" for q in parts)}
             if claim.resolved:
-                other = _judge_claim(claim, data, p.view(study_group="coarse"), 1) if coarse else []
+                other = _judge_claim(claim, data, p.view(study_group="coarse"), 0) if coarse else []
                 entry["other_resolution"] = resolution_entry(entry["verdict"], other, plan)
             entries.append(entry)
         first = entries[0]

@@ -128,9 +128,10 @@ CONFIG_SCHEMA = {
                        lo_open=True),
     },
     "ensemble": {          # the claims' uncertainty (docs/methods.md §6.1)
-        "members": Key("int", 5, "runs per setting the claims read: the run as built (seed 0) "
-                       "and members − 1 copies whose initial and emitted fluid positions are "
-                       "moved by a seeded draw (seeds 1, 2, ...); 1 = no ensemble", lo=1, hi=100),
+        "members": Key("int", 5, "ensemble members per setting the claims read: copies of the "
+                       "run whose initial and emitted fluid positions are moved by a seeded "
+                       "draw (seeds 1 .. members), beside the run as built (seed 0); 0 = no "
+                       "ensemble", lo=0, hi=100),
         "perturbation": Key("float", 1e-4, "the members' largest position offset per axis, as "
                             "a fraction of the spacing d", "", lo=0, lo_open=True, hi=0.1),
         "readings": Items(Key("str", "", "a reading of eq. 8", choices=["restore", "increment"]),

@@ -143,7 +143,7 @@ class Plan:
     runs: dict                 # path -> Run (insertion order = report order)
     skipped: list              # [{scene, method, params, reason, where}]
     config: dict
-    members: dict = field(default_factory=dict)   # study run path -> [its members' paths]
+    members: dict = field(default_factory=dict)   # study run path -> [members' paths, seed 1..]
     member: int = 0            # the view: member k of every study run that has one
     study_group: str = "study"  # the view: "coarse" judges the study at the other resolution
 
@@ -160,8 +160,8 @@ class Plan:
         return self.runs[paths[self.member - 1]] if self.member <= len(paths) else run
 
     def ensemble(self, run):
-        """A run and its members, seed 0 first ([run] without an ensemble)."""
-        return [run] + [self.runs[p] for p in self.members.get(run.path, ())]
+        """A run's ensemble members, seeds 1 .. N ([] without an ensemble)."""
+        return [self.runs[p] for p in self.members.get(run.path, ())]
 
     def study(self, scene=None):
         return [self.member_of(r) for r in self.runs.values() if r.group == self.study_group
@@ -337,15 +337,17 @@ def _unframed(config, scene):
 
 
 def _ensemble_members(config, runs, add):
-    """Add members 1 .. members-1 of every ensemble setting; returns {path: [member paths]}."""
+    """Add members 1 .. members (seeds) of every ensemble setting; returns {path: [member
+    paths]}. The as-built run (seed 0) is not a member: its unperturbed lattice is a special
+    state (docs/methods.md §6.1)."""
     ens = config["ensemble"]
-    if ens["members"] <= 1:
+    if ens["members"] == 0:
         return {}
     plan = Plan(dict(runs), [], config)
     members = {}
     for run in claim_settings(plan, ens["readings"]):
         members[run.path] = []
-        for k in range(1, ens["members"]):
+        for k in range(1, ens["members"] + 1):
             m = add("members", run.scene, run.method, run.params,
                     run.overrides + [("seed", k), ("perturbation", ens["perturbation"])]
                     + _unframed(config, run.scene),

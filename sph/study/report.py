@@ -23,9 +23,9 @@ CAPTIONS = {
                "highest fluid (the lid at 12 m is cut).",
     "figure5": "Figure 5 equivalent: the fluid's kinetic energy over time in the falling-blocks "
                "scene, none vs MP vs VC at the compared parameters (the pair the paper calls "
-               "equally violent). The line is the run as built (seed 0); the shaded band spans "
-               "its ensemble members that completed (min to max at each time). × marks the "
-               "last row of a diverged run.",
+               "equally violent). The line is the run as built (seed 0, the unperturbed "
+               "lattice); the shaded band spans its ensemble members that completed (seeds "
+               "1 and up, min to max at each time). × marks the last row of a diverged run.",
     "grid_kinetic_energy": "Kinetic energy over time along each method's parameter (0 = the "
                            "none run).",
     "grid_enstrophy": "Enstrophy Σ ½ m |∇×v|² over time along each method's parameter.",

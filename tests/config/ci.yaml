@@ -24,7 +24,7 @@ renders:
   window_size: [200, 140]
   timeout: 1800                # s; a hang guard only (renders take seconds)
 ensemble:
-  members: 3                   # seed 0 and two perturbed members of each setting the claims read
+  members: 3                   # three perturbed members of each setting the claims read
 checks:
   resolution:                  # the other resolution: r = 0.04 m against the study's 0.03 m
     scale: ci
