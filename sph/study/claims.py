@@ -611,6 +611,8 @@ def cpu_ratio(data, run):
     time to solution, every phase, extra iterations and extra steps included. CPU time over
     every thread counts the work done, not the time spent waiting for a busy host."""
     base = data.plan.baseline(run.scene)
+    if base is None:
+        return f"no none run of {run.scene}"
     if bad := data.unusable([base, run]):
         return bad
     b, r = data.runs[base.path], data.runs[run.path]
