@@ -466,12 +466,19 @@ def claim4(data, cfg):
     return parts
 
 
+def _scene_of(run):
+    """The run's resolved scene table, or None for a scene this build cannot load."""
+    try:
+        return load_run_scene(run)
+    except ConfigError:
+        return None
+
+
 def block_events(run):
     """'; the blocks enter the water at t = a s and stop at the floor at b s' for a scene with
     falling solids (y = y0 − ½gt² from rest), from its resolved table; '' otherwise."""
-    try:
-        scene = load_run_scene(run)
-    except ConfigError:          # a scene this build cannot load: no events to state
+    scene = _scene_of(run)
+    if scene is None:
         return ""
     g = float(np.linalg.norm(scene["gravity"]))
     falling = [b for b in scene["boundaries"] if b.get("motion") == "fall"]
@@ -640,9 +647,10 @@ def whole_run_cost(data, cfg):
         if isinstance(got, str):
             why.append(f"{scene}: {got}")
             continue
-        extra = [f"{label_of(m)} ×{fmt(g[0])}" for m in swept_methods() if m != VC
-                 for g in [cpu_ratio(data, compared_run(data.plan, scene, m))]
-                 if compared_run(data.plan, scene, m) is not None and not isinstance(g, str)]
+        others = [r for m in swept_methods() if m != VC
+                  for r in [compared_run(data.plan, scene, m)] if r is not None]
+        extra = [f"{label_of(r.method)} ×{fmt(g[0])}" for r in others
+                 for g in [cpu_ratio(data, r)] if not isinstance(g, str)]
         found.append((got[0] - 1, scene, got[1], extra))
     if not found or why:
         return part(name, NA, "; ".join(why) or "no compared VC run", runs=runs)
@@ -714,9 +722,8 @@ def spin_fraction(run):
     particles' missing rotational degrees of freedom would hold; 0 if the run's scene is not
     a rigid rotation."""
     from ..scenes.build import fluid_lattice
-    try:
-        scene = load_run_scene(run)
-    except ConfigError:
+    scene = _scene_of(run)
+    if scene is None:
         return 0.0
     iv = scene["initial_velocity"]
     if iv["type"] != "rigid_rotation" or not scene["fluid_blocks"]:
