@@ -1,12 +1,14 @@
 # The default study: the paper's two scenes at `default` scale, SSPH (`none`),
 # velocity correction (VC) and micropolar (MP) on the paper's parameter grid.
-#   snakemake --cores 2                      -> results/report/index.html
+#   snakemake --cores 2                      -> results/default/report/index.html
 #   snakemake --cores 2 --configfile config/paper.yaml   (the paper's scale)
 # Every key is checked against sph/study/config_schema.py before any job starts (unknown
 # keys and bad values stop the run, naming the key; `python -m sph config` lists them); scene
 # keys are checked by the same schema system's scene schema (`python -m sph --help`). --configfile merges over this file: tables merge
 # key by key, lists (scenes, grid, extra_runs, ...) are replaced whole. SI units.
 
+study: default            # the study's name: its outputs go to results/default/, its logs to
+                          # logs/default/ (config/paper.yaml: paper), so studies never collide
 scale: default            # scene preset of every study run (each scene file's `scales`)
 threads: 1                # Numba threads per simulation job: on 2 cores, 2 jobs × 1 thread
                           # finish sooner than 1 job × 2 threads (bitwise-identical results)

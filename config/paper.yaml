@@ -3,6 +3,7 @@
 # paper's resolution: r = 0.1 m and 94 k particles/s for the hemisphere tunnel, r = 0.08 m
 # for the falling blocks (docs/methods.md §5). 1 h 38 min on 2 cores (README, measured); on a
 # workstation or a cluster (README: SLURM executor), e.g. with `--set-threads simulate=8`.
+study: paper                # results/paper/, logs/paper/: beside the default study's, never over them
 scale: paper
 threads: 4                  # Numba threads per simulation job (capped by --cores)
 

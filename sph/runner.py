@@ -133,17 +133,19 @@ def run(scene, progress=None, frame_dir=None, checkpoint=None, every=None, resum
 @contextmanager
 def stop_on_signals():
     """While inside, SIGTERM and SIGINT set a flag (checked after each step) instead of
-    killing the process; a second signal stops at once (KeyboardInterrupt). Yields the
-    flag's reader."""
+    killing the process; a second Ctrl-C (SIGINT) stops at once (KeyboardInterrupt). A
+    repeated SIGTERM does not: a cluster ending a job (scancel, a time limit) signals every
+    process of the job, so the run also hears its parents pass the signal on, and must still
+    write its checkpoint (SLURM sends SIGKILL after KillWait). Yields the flag's reader."""
     flag = {"signal": None}
     if threading.current_thread() is not threading.main_thread():
         yield lambda: False
         return
 
     def handler(signum, frame):
-        if flag["signal"] is not None:
+        if flag["signal"] is not None and signum == signal.SIGINT:
             raise KeyboardInterrupt
-        flag["signal"] = signum
+        flag["signal"] = flag["signal"] or signum
 
     old = {s: signal.signal(s, handler) for s in (signal.SIGTERM, signal.SIGINT)}
     try:

@@ -9,24 +9,15 @@ import json
 import os
 import re
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import HANG_TIMEOUT
+from conftest import (CI_CONFIG, HANG_TIMEOUT, RESUME_CONFIG, RESUME_RUN, SNAKEMAKE, snakemake,
+                      uninterrupted_resume_curve, wait_for_checkpoint)
 
 ROOT = Path(__file__).resolve().parents[1]
-CI_CONFIG = ROOT / "tests" / "config" / "ci.yaml"
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile")]
-
-
-def snakemake(workdir, *args, timeout=HANG_TIMEOUT):
-    env = dict(os.environ)
-    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
-    return subprocess.run(SNAKEMAKE + ["--directory", str(workdir), *args], capture_output=True,
-                          text=True, env=env, timeout=timeout)
 
 
 # measured 2026-12-15: 1 byte-identical; 2 VC enstrophy 2.06 -> 1.33 (falls), MP 2.06 -> 2.06;
@@ -37,19 +28,9 @@ CI_VERDICTS = {1: "holds", 2: "does not hold", 3: "does not hold", 4: "does not 
                5: "not measurable", 7: "does not hold"}
 
 
-@pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    """Run the tiny study once in a temp dir; yields (workdir, first run, second run)."""
-    work = tmp_path_factory.mktemp("study")
-    first = snakemake(work, "--cores", "2", "--configfile", str(CI_CONFIG))
-    assert first.returncode == 0, first.stdout[-3000:] + first.stderr[-5000:]
-    second = snakemake(work, "--cores", "2", "--configfile", str(CI_CONFIG))
-    return work, first, second
-
-
 def test_report_is_self_contained_and_shows_figures(study):
     work, _, _ = study
-    html = (work / "results" / "report" / "index.html").read_text()
+    html = (work / "results" / "ci" / "report" / "index.html").read_text()
     images = re.findall(r'<img [^>]*src="([^"]+)"', html)
     # figures 1, 4, 5, energy and enstrophy grids, profiles, cost, radius
     assert len(images) >= 8
@@ -68,17 +49,60 @@ def test_second_run_does_nothing(study):
     assert "Nothing to be done" in second.stdout + second.stderr
 
 
+OTHER_STUDY = """\
+study: other                  # merged over ci.yaml: a second, smaller study in the same folder
+scenes:
+  - name: dam_break
+    overrides: {end_time: 0.1, output_interval: 0.02}
+ensemble: {members: 0}
+checks:
+  resolution: {enabled: false}
+  radius: {enabled: false}
+tradeoff: {small: {enabled: false}}
+extremes: {small: {enabled: false}}
+renders: {enabled: false}
+"""
+
+
+def test_two_studies_in_one_folder_leave_each_other_alone(study, tmp_path):
+    """A second study (another `study` name, other runs) in the tiny study's folder writes
+    only under results/other/ and logs/other/: not one byte or timestamp of the tiny study's
+    outputs changes, and the tiny study has still nothing to do afterwards."""
+    import hashlib
+    work = study[0]
+
+    def snapshot(root):
+        return {str(p.relative_to(root)): (hashlib.sha256(p.read_bytes()).hexdigest(),
+                                           p.stat().st_mtime_ns)
+                for p in sorted(root.rglob("*")) if p.is_file()}
+
+    before = {d: snapshot(work / d / "ci") for d in ("results", "logs")}
+    cfg = tmp_path / "other.yaml"
+    cfg.write_text(OTHER_STUDY)
+    other = snakemake(work, "--cores", "2", "--configfile", str(CI_CONFIG), str(cfg))
+    assert other.returncode == 0, other.stdout[-3000:] + other.stderr[-5000:]
+    energy = work / "results" / "other" / "runs" / "dam_break" / "none" / "baseline"
+    assert (energy / "energy.csv").read_bytes() != \
+        (work / "results" / "ci" / "runs" / "dam_break" / "none" / "baseline" /
+         "energy.csv").read_bytes()                     # its own run (0.1 s, not 0.2 s)
+    assert (work / "results" / "other" / "report" / "index.html").exists()
+    assert {d: snapshot(work / d / "ci") for d in ("results", "logs")} == before
+    again = snakemake(work, "--cores", "2", "-n", "--configfile", str(CI_CONFIG))
+    assert again.returncode == 0 and "Nothing to be done" in again.stdout + again.stderr, \
+        again.stdout[-3000:]
+
+
 def test_tables_and_statuses(study):
     import pandas as pd
     work, _, _ = study
-    runs = pd.read_csv(work / "results" / "tables" / "runs.csv")
+    runs = pd.read_csv(work / "results" / "ci" / "tables" / "runs.csv")
     study_runs = runs[runs["group"] == "study"]
     assert set(study_runs["status"]) <= {"completed", "diverged", "not_run"}
     assert (study_runs["method"] == "none").sum() == 1
-    energy = pd.read_csv(work / "results" / "tables" / "energy.csv")
+    energy = pd.read_csv(work / "results" / "ci" / "tables" / "energy.csv")
     for col in ("scene", "method", "label", "time", "kinetic_energy", "enstrophy"):
         assert col in energy.columns
-    claims = json.loads((work / "results" / "tables" / "claims.json").read_text())
+    claims = json.loads((work / "results" / "ci" / "tables" / "claims.json").read_text())
     assert [c["id"] for c in claims] == list(range(1, 8))
     assert all(c["verdict"] in ("holds", "does not hold", "inconclusive", "not measurable")
                for c in claims)
@@ -97,7 +121,7 @@ def test_tables_and_statuses(study):
     assert all([e["reading"] for e in c["readings"]] == ["restore", "increment"] for c in claims)
     # the render rules degraded to placeholders (dam_break writes no frames) or rendered
     for fig in ("figure1", "figure4"):
-        status = json.loads((work / "results" / "figures" / f"{fig}.json").read_text())
+        status = json.loads((work / "results" / "ci" / "figures" / f"{fig}.json").read_text())
         assert status["status"] in ("rendered", "placeholder")
         assert status["status"] == "rendered" or status["reason"]
 
@@ -108,7 +132,7 @@ def test_ensemble_members_start_perturbed_and_enter_the_claims(study):
     read it: claim 3's parts span the tiny study's 3 members."""
     import pandas as pd
     work, _, _ = study
-    results = work / "results"
+    results = work / "results" / "ci"
     runs = pd.read_csv(results / "tables" / "runs.csv")
     members = runs[runs["group"] == "members"]
     assert len(members) == 3 * 3                              # seeds 1-3 × 3 settings
@@ -116,7 +140,7 @@ def test_ensemble_members_start_perturbed_and_enter_the_claims(study):
         meta = json.loads((results / row.path / "run.json").read_text())
         seed = int(row.path.rsplit("seed=", 1)[1])
         assert meta["config"]["seed"] == seed > 0 and meta["config"]["perturbation"] == 1e-4
-        base = row.path.rsplit(",seed=", 1)[0] if ",seed=" in row.path else \
+        base = row.path.rsplit("__seed=", 1)[0] if "__seed=" in row.path else \
             row.path.rsplit("/", 1)[0] + "/baseline"
         a = pd.read_csv(results / row.path / "energy.csv")["kinetic_energy"].to_numpy()
         b = pd.read_csv(results / base / "energy.csv")["kinetic_energy"].to_numpy()
@@ -139,7 +163,7 @@ def test_ensemble_members_start_perturbed_and_enter_the_claims(study):
 
 def test_no_partial_outputs_left(study):
     work, _, _ = study
-    left = [p for p in (work / "results").rglob("*") if p.name == ".partial"
+    left = [p for p in (work / "results" / "ci").rglob("*") if p.name == ".partial"
             or p.name.endswith(".tmp")]
     assert not left
 
@@ -149,7 +173,7 @@ def test_every_run_declares_its_frames(study):
     trade-off's Taylor–Green) indexes files that exist, up to its end time; the others (the
     dam break: the renders fall back to placeholders) hold an empty index."""
     work, _, _ = study
-    metas = list((work / "results").glob("*/**/run.json"))
+    metas = list((work / "results" / "ci").glob("*/**/run.json"))
     assert metas
     with_frames = 0
     for meta in metas:
@@ -170,7 +194,7 @@ def test_the_small_sweeps_answer_in_the_report(study):
     measures bounded, a diverged run in the stability table, map and sentences."""
     import pandas as pd
     work, _, _ = study
-    tables = work / "results" / "tables"
+    tables = work / "results" / "ci" / "tables"
     trade = pd.read_csv(tables / "tradeoff_small.csv")
     assert len(trade) == 8 and set(trade["status"]) == {"completed"}
     tg = trade[trade["entry"] == "taylor_green"]
@@ -191,64 +215,39 @@ def test_the_small_sweeps_answer_in_the_report(study):
     assert ((ext[~big]["max_cfl"] > 0.1) & (ext[~big]["max_cfl"] <= 1.0)).all()
     mp = json.loads((tables / "mp_step_limit.json").read_text())
     assert 0.4 < mp["curl_max_r"] < 0.7
-    html = (work / "results" / "report" / "index.html").read_text()
+    html = (work / "results" / "ci" / "report" / "index.html").read_text()
     for section in ("Speed and accuracy", "Stability", "Pareto front", "linear estimate"):
         assert section in html
     assert html.count('alt="tradeoff_small') == 2 and html.count('alt="extremes_small') == 1
     assert "fixed_time_step = 0.05 (at" in html           # the diverged settings are named
 
 
-RESUME_CONFIG = """\
-checkpoint_minutes: 0          # a checkpoint after every step (merged over ci.yaml)
-scenes:
-  - name: dam_break
-    overrides: {end_time: 1.0}
-"""
-
-
 def test_stopped_simulation_job_resumes_from_its_checkpoint(tmp_path):
     """Ctrl-C (SIGINT to Snakemake's process group) midway through a simulation job; the next
     `snakemake` continues that job from its checkpoint and writes the uninterrupted curve."""
     import signal
-    import time
     cfg = tmp_path / "resume.yaml"
     cfg.write_text(RESUME_CONFIG)
-    run = "runs/dam_break/none/baseline"
-    target = f"results/{run}/energy.csv"
+    run = RESUME_RUN
+    target = f"results/ci/{run}/energy.csv"
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     cfgs = ["--configfile", str(CI_CONFIG), str(cfg)]
     cmd = SNAKEMAKE + ["--directory", str(tmp_path), target, "--cores", "1", *cfgs]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
                             start_new_session=True)
-    ckpt = tmp_path / "results" / run / ".partial" / "checkpoint.npz"
-    # Stopped as soon as its first checkpoint (after step 1) is on disk: 1 s of ci dam break
-    # is ~260 steps, each written to a checkpoint, so the job is still running for seconds
-    # after it (~4 s here) while the poll below looks every 10 ms.
-    deadline = time.monotonic() + HANG_TIMEOUT
-    while proc.poll() is None and time.monotonic() < deadline:
-        try:
-            with np.load(ckpt) as z:
-                if json.loads(z["meta"].tobytes().decode())["time"] > 0:
-                    break
-        except (OSError, ValueError, KeyError):
-            pass
-        time.sleep(0.01)
-    assert proc.poll() is None, "the job ended before it could be stopped"
+    ckpt = tmp_path / "results" / "ci" / run / ".partial" / "checkpoint.npz"
+    # stopped as soon as its first checkpoint (after step 1) is on disk
+    assert wait_for_checkpoint(proc, ckpt), "the job ended before it could be stopped"
     os.killpg(proc.pid, signal.SIGINT)
     proc.wait(timeout=HANG_TIMEOUT)
     assert ckpt.exists() and not (tmp_path / target).exists()
     again = snakemake(tmp_path, target, "--cores", "1", *cfgs)
     assert again.returncode == 0, again.stderr[-3000:]
-    log = (tmp_path / "logs" / "simulate" / f"{run}.log").read_text()
+    log = (tmp_path / "logs" / "ci" / "simulate" / f"{run}.log").read_text()
     assert "resuming from its checkpoint" in log
-    meta = json.loads((tmp_path / "results" / run / "run.json").read_text())
+    meta = json.loads((tmp_path / "results" / "ci" / run / "run.json").read_text())
     assert meta["resumed"] == 1 and meta["status"] == "completed"
-    ref = tmp_path / "ref"
-    r = subprocess.run([sys.executable, "-m", "sph", "run", "dam_break", "--set", "scale=ci",
-                        "--set", "end_time=1.0", "--out", str(ref), "--quiet", "--threads", "1"],
-                       capture_output=True, text=True, env=env, timeout=HANG_TIMEOUT)
-    assert r.returncode == 0, r.stderr
-    assert (tmp_path / target).read_bytes() == (ref / "energy.csv").read_bytes()
+    assert (tmp_path / target).read_bytes() == uninterrupted_resume_curve(tmp_path / "ref")
 
 
 @pytest.mark.parametrize("args, key", [
@@ -507,27 +506,27 @@ def test_a_fourth_method_is_one_module_and_one_registration(tmp_path):
                                       str(CI_CONFIG), str(tmp_path / "vd.yaml")],
                          capture_output=True, text=True, env=env, timeout=HANG_TIMEOUT)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-5000:]
-    runs = pd.read_csv(work / "results" / "tables" / "runs.csv")
+    runs = pd.read_csv(work / "results" / "ci" / "tables" / "runs.csv")
     vd = runs[runs["method"] == "velocity_damping"]
     assert set(vd["group"]) == {"study", "members", "coarse", "identity"}
     assert (vd["status"] == "completed").all()
     assert "VD β=0.02" in set(vd["label"])
-    energy = pd.read_csv(work / "results" / "tables" / "energy.csv")
+    energy = pd.read_csv(work / "results" / "ci" / "tables" / "energy.csv")
     ke = energy[(energy["label"] == "VD β=0.02")
                 & (energy["group"] == "study")]["kinetic_energy"].to_numpy()
     ke0 = energy[(energy["method"] == "none") & (energy["scene"] == "dam_break")
                  & (energy["group"] == "study")]["kinetic_energy"].to_numpy()
     assert len(ke) == len(ke0) and ke[-1] < ke0[-1]           # damping removes energy
-    claims = json.loads((work / "results" / "tables" / "claims.json").read_text())
+    claims = json.loads((work / "results" / "ci" / "tables" / "claims.json").read_text())
     claims = {c["id"]: c for c in claims}
     assert any(p["name"] == "VD β = 0" and p["verdict"] == "holds" for p in claims[1]["parts"]), \
         claims[1]
     assert any(p["name"].startswith("VD") for p in claims[2]["parts"]), claims[2]
     assert "VD adds" in claims[6]["evidence"]
-    html = (work / "results" / "report" / "index.html").read_text()
+    html = (work / "results" / "ci" / "report" / "index.html").read_text()
     assert "VD β=0.02" in html and "VD β = 0" in html
     from PIL import Image                 # the grid figures have one panel per swept method
     for name in ("energy_dam_break.png", "enstrophy_dam_break.png"):
-        width, _ = Image.open(work / "results" / "figures" / name).size
-        png = work / "results" / "figures" / name
+        width, _ = Image.open(work / "results" / "ci" / "figures" / name).size
+        png = work / "results" / "ci" / "figures" / name
         assert width >= 3 * 3.8 * 60 * 0.95, (png.name, width)

@@ -6,10 +6,10 @@ Snakemake rules only wire files together.
 """
 
 
-def script_setup(smk):
+def script_setup(smk, plan=True):
     """What every workflow script does first: send stdout/stderr to the rule's log, set
     Numba's thread count to the rule's threads (Snakemake sets only OMP_NUM_THREADS), and
-    return the plan rebuilt from the (already validated) config."""
+    return the plan rebuilt from the (already validated) config (None with plan=False)."""
     import sys
     import time
 
@@ -21,5 +21,7 @@ def script_setup(smk):
     numba.set_num_threads(n)
     print(f"[{time.strftime('%H:%M:%S')}] rule {smk.rule}: {n} Numba thread(s); "
           f"output {list(smk.output)}", flush=True)
+    if not plan:
+        return None
     from .plan import build_plan
     return build_plan(smk.config, check=False)

@@ -76,7 +76,12 @@ def sweep(doc):
     }
 
 
+STUDY_NAME = r"[a-z0-9][a-z0-9_-]*"
+
 CONFIG_SCHEMA = {
+    "study": Key("str", "default", "the study's name: every output goes under "
+                 "results/<study>/ and logs/<study>/, so two studies never overwrite each "
+                 "other", pattern=STUDY_NAME),
     "scale": Key("str", "default", "scene preset of every study run (each scene file's "
                  "`scales`: ci, default, paper)"),
     "threads": Key("int", 1, "Numba threads per simulation job (capped by --cores)", lo=1,

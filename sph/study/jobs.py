@@ -13,8 +13,18 @@ from ..runner import DEFAULT_CHECKPOINT_MINUTES
 from .plan import Run, load_run_scene
 
 
-def run_job(run, out_dir, threads=None, log=None, checkpoint_minutes=DEFAULT_CHECKPOINT_MINUTES):
-    """Simulate run (a plan.Run or its dict) into out_dir: energy.csv, timing.csv, run.json
+def run_document(run, scene):
+    """What a simulation job needs, as one JSON table: the run (its plan entry), the command
+    that repeats it by hand (less its --out), and its resolved scene."""
+    cmd = ["python", "-m", "sph", "run", run.scene, "--method", run.method]
+    for k, v in run.scene_overrides():
+        cmd += ["--set", f"{k}={json.dumps(v) if not isinstance(v, str) else v}"]
+    return {"run": run.as_dict(), "command": cmd, "scene": scene}
+
+
+def run_job(job, out_dir, threads=None, log=None, checkpoint_minutes=DEFAULT_CHECKPOINT_MINUTES):
+    """Simulate a job (its run_document, the path of one as JSON, or a plan.Run, resolved
+    here) into out_dir: energy.csv, timing.csv, run.json
     and frames/ (the scene's frames and their index frames.json, an empty index where the
     scene writes none: the workflow declares frames/ an output of every run).
 
@@ -26,15 +36,17 @@ def run_job(run, out_dir, threads=None, log=None, checkpoint_minutes=DEFAULT_CHE
     """
     from ..runner import run_to_dir
     log = log or sys.stderr
-    if isinstance(run, dict):
-        run = Run.from_dict(run)
+    if isinstance(job, (str, Path)):
+        job = json.loads(Path(job).read_text())
+    elif isinstance(job, Run):
+        job = run_document(job, load_run_scene(job))
+    run, scene = Run.from_dict(job["run"]), job["scene"]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     stale = out / "run.json"
     if stale.exists():
         stale.unlink()
     part = out / ".partial"
-    scene = load_run_scene(run)
     resume = (part / CHECKPOINT).exists()
     if resume and not checkpoint_matches(part / CHECKPOINT, scene):
         print(f"run {run.path}: checkpoint made with another scene config; starting over",
@@ -45,9 +57,7 @@ def run_job(run, out_dir, threads=None, log=None, checkpoint_minutes=DEFAULT_CHE
     print(f"run {run.path}: scene {run.scene}, method {run.method}, params {run.params}, "
           f"overrides {run.overrides}" + (", resuming from its checkpoint" if resume else ""),
           file=log, flush=True)
-    cmd = ["python", "-m", "sph", "run", run.scene, "--method", run.method, "--out", str(out)]
-    for k, v in run.scene_overrides():
-        cmd += ["--set", f"{k}={json.dumps(v) if not isinstance(v, str) else v}"]
+    cmd = job["command"] + ["--out", str(out)]
     if threads:
         cmd += ["--threads", str(threads)]
     cmd += ["--resume"]

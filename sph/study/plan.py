@@ -1,8 +1,8 @@
 """The study's runs, from the workflow config (validated against sph.study.config_schema).
 
 A run is (scene, method, turbulence params, scene overrides) and lives in a directory
-results/<group path>/<scene>/<method>/<tag>/ where tag names the params, e.g.
-``relax_factor=0.4,profile=free_vortex`` (keys sorted) or ``baseline`` for `none`.
+results/<study>/<group path>/<scene>/<method>/<tag>/ where tag names the params, e.g.
+``profile=free_vortex__relax_factor=0.4`` (keys sorted) or ``baseline`` for `none`.
 Study runs go to runs/, their ensemble members beside them (the tag ends in ``seed=k``),
 the checks (claims 1 and 7, the other resolution) to checks/<name>/, the reference curves
 to checks/reference/.
@@ -98,11 +98,16 @@ def fmt_value(v):
     return str(v)
 
 
+# between a tag's key=value items: a comma would split the run's wildcard in Snakemake's
+# --target-jobs (how a cluster job names its job), and "__" needs no quoting in a shell
+TAG_SEPARATOR = "__"
+
+
 def make_tag(method, params, extra=()):
     items = [f"{k}={fmt_value(v)}" for k, v in sorted(params.items())] + list(extra)
     if not items:
         return "baseline"
-    tag = ",".join(items)
+    tag = TAG_SEPARATOR.join(items)
     bad = set(tag) & set("/ \t\n\\'\"")
     if bad:
         raise ConfigError(f"params {shown(params)}: values may not contain {shown(''.join(sorted(bad)))}")
@@ -146,6 +151,7 @@ class Plan:
     members: dict = field(default_factory=dict)   # study run path -> [members' paths, seed 1..]
     member: int = 0            # the view: member k of every study run that has one
     study_group: str = "study"  # the view: "coarse" judges the study at the other resolution
+    resolved: dict = field(default_factory=dict, repr=False)  # path -> resolved scene (checked)
 
     def view(self, member=0, study_group="study"):
         """The same plan seen through member k (seed k) of every run with an ensemble (the
@@ -199,6 +205,11 @@ def _same(a, b):
     return a == b
 
 
+def study_results(config):
+    """The study's results folder, relative to the working directory: results/<study>/."""
+    return f"results/{config['study']}"
+
+
 def validate_config(config, check=True):
     """The workflow's entry point (workflows/rules/common.smk) and the tests': check config
     against CONFIG_SCHEMA (sph.study.config_schema), fill its defaults in place, then plan the
@@ -220,7 +231,7 @@ def build_plan(config, check=True):
     missing_methods is 'skip' (they are then listed in plan.skipped and in the report).
     """
     from .. import turbulence
-    runs, skipped = {}, []
+    runs, skipped, resolved = {}, [], {}
     skip_missing = config["missing_methods"] == "skip"
 
     def add(group, scene, method, params, overrides, where, extra_tag=(), check=check, entry=""):
@@ -242,7 +253,7 @@ def build_plan(config, check=True):
         if run.path in runs:
             return runs[run.path]
         if check:
-            _check_run(run, where)
+            resolved[run.path] = _check_run(run, where)
         runs[run.path] = run
         return run
 
@@ -297,7 +308,7 @@ def build_plan(config, check=True):
         for variant in VARIANTS:
             _sweep_runs(config[sweep][variant], f"{sweep}_{variant}", add, check)
 
-    plan = Plan(runs, skipped, config, members)
+    plan = Plan(runs, skipped, config, members, resolved=resolved)
     if check:
         _check_figures(plan)
     return plan
@@ -375,7 +386,7 @@ def sweep_settings(axes, design):
 def _sweep_runs(cfg, group, add, check):
     """The runs of one sweep (tradeoff or extremes, small or full): every scene × method
     combination × axis setting. The tag names the axis values, e.g.
-    ``relax_factor=0.4,cfl_factor=0.5,particle_radius=0.0156``.
+    ``relax_factor=0.4__cfl_factor=0.5__particle_radius=0.0156``.
 
     check: each scene is loaded once per axis setting (with the entry's first method) and
     once per method combination (at the base setting), not once per product: bad values still stop the
@@ -415,9 +426,10 @@ def sweep_axes(cfg, scene_entry):
 
 
 def _check_run(run, where):
+    """The run's resolved scene; a bad key or value is a ConfigError naming the entry."""
     from ..scenes import load_scene
     try:
-        load_scene(run.scene, run.scene_overrides(), method=run.method)
+        return load_scene(run.scene, run.scene_overrides(), method=run.method)
     except ConfigError as e:
         raise ConfigError(f"{where}: run {key_name(run.path)}: {e}") from None
 
@@ -437,8 +449,11 @@ def _check_figures(plan):
                               f"allowed: {', '.join(turbulence.REGISTRY)}")
 
 
-def load_run_scene(run):
-    """The resolved scene table of a run (as the simulation job sees it)."""
+def load_run_scene(run, plan=None):
+    """The resolved scene table of a run (as the simulation job sees it); the plan's own copy
+    where it checked the run."""
+    if plan is not None and run.path in plan.resolved:
+        return plan.resolved[run.path]
     from ..scenes import load_scene
     return load_scene(run.scene, run.scene_overrides(), method=run.method)
 

@@ -1,5 +1,6 @@
 # The tiny CI study (tests/test_workflow.py): the whole pipeline in well under a minute of
 # simulation on 2 cores. Merged over config/config.yaml: lists replace, tables merge.
+study: ci                     # results/ci/
 scale: ci
 threads: 1
 missing_methods: skip         # methods this build lacks are listed as "not run" in the report

@@ -10,17 +10,24 @@ sys.path.insert(0, str(workflow.basedir))  # the sph package beside the Snakefil
 from sph.outputs import engine_hash  # noqa: E402
 from sph.schema import ConfigError  # noqa: E402
 from sph.scenes.loader import SCENES_DIR  # noqa: E402
+from sph.study.jobs import run_document  # noqa: E402
 from sph.study.plan import (REPORT_GROUPS, SWEEPS, VARIANTS, entry_id, figure_specs,  # noqa: E402
-                            validate_config)
+                            load_run_scene, study_results, validate_config)
+from sph.study.resources import estimate  # noqa: E402
 
 try:
-    # sph.study.config_schema (defaults filled in place), then the plan
-    PLAN = validate_config(config)
+    # sph.study.config_schema (defaults filled in place), then the plan; the scenes are
+    # checked (and resolved) once, by the Snakemake process that plans the DAG: a job that
+    # Snakemake starts for one rule (a cluster job, a subprocess) does not check them again
+    PLAN = validate_config(config, check=workflow.is_main_process)
 except ConfigError as e:
     raise WorkflowError(f"config: {e}")
 
 REPO = Path(workflow.basedir)
-RESULTS = "results"
+STUDY = config["study"]
+RESULTS = study_results(config)   # results/<study>/: two studies never share a file
+LOGS = f"logs/{STUDY}"
+RUN_PATTERN = r"(runs|checks/[a-z_]+)/[^/]+/[^/]+/[^/]+"
 REPORTS = REPO / "reports"
 STUDY_RUNS = [r for r in PLAN.runs.values() if r.group in REPORT_GROUPS]
 REFERENCE_RUNS = PLAN.group("reference")
@@ -32,11 +39,27 @@ SCENES = [s["name"] for s in config["scenes"]]
 ENGINE_HASH = engine_hash(SCENES_DIR)   # reference runs rerun when the engine or a scene changes
 
 
-def run_spec(wildcards):
+def plan_run(run):
     try:
-        return PLAN.runs[wildcards.run].as_dict()
+        return PLAN.runs[run]
     except KeyError:
-        raise WorkflowError(f"results/{wildcards.run}: not a run of this study's plan")
+        raise WorkflowError(f"{RESULTS}/{run}: not a run of this study's plan")
+
+
+def resolved_scene(run):
+    """The run's resolved scene (checked when the plan was made)."""
+    return load_run_scene(plan_run(run), PLAN)
+
+
+def run_job_document(run):
+    """What the run's simulate job reads (sph.study.jobs.run_document)."""
+    return run_document(plan_run(run), resolved_scene(run))
+
+
+def run_estimate(run):
+    """A simulation job's cluster request {mem_mb, runtime_min, ...} (sph.study.resources);
+    the scene is resolved where the plan did not (a job's own process)."""
+    return estimate(resolved_scene(run), config["threads"])
 
 
 def run_files(runs, name="run.json"):
@@ -44,7 +67,7 @@ def run_files(runs, name="run.json"):
 
 
 def scene_file(wildcards):
-    return str(Path(SCENES_DIR) / f"{PLAN.runs[wildcards.run].scene}.yaml")
+    return str(Path(SCENES_DIR) / f"{plan_run(wildcards.run).scene}.yaml")
 
 
 def figure_outputs():

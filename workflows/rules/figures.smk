@@ -11,7 +11,7 @@ rule collect:
         runs=f"{RESULTS}/tables/runs.csv",
         surface=f"{RESULTS}/tables/surface.csv",
     log:
-        "logs/collect.log",
+        f"{LOGS}/collect.log",
     script:
         "../scripts/collect.py"
 
@@ -27,7 +27,7 @@ rule readings:
     params:
         engine=ENGINE_HASH,  # rerun when the engine's sources change
     log:
-        "logs/readings.log",
+        f"{LOGS}/readings.log",
     script:
         "../scripts/readings.py"
 
@@ -46,7 +46,7 @@ rule claims:
         figures=config["figures"],
         checks=config["checks"],
     log:
-        "logs/claims.log",
+        f"{LOGS}/claims.log",
     script:
         "../scripts/claims.py"
 
@@ -65,7 +65,7 @@ rule plots:
     params:
         figures=config["figures"],
     log:
-        "logs/plots.log",
+        f"{LOGS}/plots.log",
     script:
         "../scripts/plots.py"
 
@@ -89,6 +89,6 @@ rule render:
     wildcard_constraints:
         fig="|".join(RENDERS),
     log:
-        "logs/render_{fig}.log",
+        f"{LOGS}/render_{{fig}}.log",
     script:
         "../scripts/render.py"

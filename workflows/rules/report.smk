@@ -21,7 +21,7 @@ rule report:
     params:
         config=config,  # the report shows the resolved config: rerun when it changes
     log:
-        "logs/report.log",
+        f"{LOGS}/report.log",
     script:
         "../scripts/report.py"
 
@@ -34,20 +34,12 @@ rule update_references:
     output:
         str(REF_DIR / "manifest.json"),
     log:
-        "logs/update_references.log",
+        f"{LOGS}/update_references.log",
     script:
         "../scripts/update_references.py"
 
 
-# on a cluster only the simulations are submitted; the rest is light and runs beside Snakemake
+# on a cluster every rule's job is submitted (each needs only its declared inputs and params)
+# but the default target
 localrules:
     all,
-    collect,
-    claims,
-    plots,
-    render,
-    report,
-    sweep_table,
-    sweep_figure,
-    sweep_page,
-    update_references,

@@ -15,7 +15,7 @@ rule sweep_table:
         sweep="|".join(SWEEPS),
         variant="|".join(VARIANTS),
     log:
-        "logs/sweep_table_{sweep}_{variant}.log",
+        f"{LOGS}/sweep_table_{{sweep}}_{{variant}}.log",
     script:
         "../scripts/sweep_table.py"
 
@@ -34,7 +34,7 @@ rule sweep_figure:
         sweep="|".join(SWEEPS),
         variant="|".join(VARIANTS),
     log:
-        "logs/sweep_figure_{sweep}_{variant}_{entry}.log",
+        f"{LOGS}/sweep_figure_{{sweep}}_{{variant}}_{{entry}}.log",
     script:
         "../scripts/sweep_figure.py"
 
@@ -56,7 +56,7 @@ rule sweep_page:
     wildcard_constraints:
         sweep="|".join(SWEEPS),
     log:
-        "logs/sweep_page_{sweep}.log",
+        f"{LOGS}/sweep_page_{{sweep}}.log",
     script:
         "../scripts/sweep_page.py"
 

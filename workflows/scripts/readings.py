@@ -4,7 +4,7 @@ from sph import outputs
 from sph.study import script_setup
 from sph.study.readings import _lattice, micropolar_reading, readings_table
 
-script_setup(snakemake)  # noqa: F821
+script_setup(snakemake, plan=False)  # noqa: F821
 st = _lattice()                     # one lattice for both readings
 rows = readings_table(st=st)
 for r in rows:
