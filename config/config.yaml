@@ -101,7 +101,7 @@ claims:                   # thresholds that turn the numbers into hold / does no
 # A user's two questions: what accuracy does each setting buy for its cost (tradeoff),
 # and where does each method stop being stable (extremes)? Each sweep runs every scene
 # entry × method × axis setting; `small` is part of the default study (its report's "Speed and accuracy" and
-# "Stability" sections), `full` is its own target with its own page (results/report/):
+# "Stability" sections), `full` is its own target with its own page (results/<study>/report/):
 #   snakemake --cores 2 tradeoff      snakemake --cores 2 extremes
 # Axes are dotted scene keys -> values; one_at_a_time varies one axis at a time around the
 # first values (the base), product runs every combination. An entry may name its own axes

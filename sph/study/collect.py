@@ -1,10 +1,11 @@
 """Gather every run of the plan into tidy tables (CSV, written atomically).
 
-results/tables/energy.csv   one row per run and output time: scene, method, parameters, status
-                            and every energy.csv column (the input of every figure)
-results/tables/runs.csv     one row per planned run (including ones not run): status, steps,
-                            wall time, throughput, solver iterations, per-phase cost
-results/tables/surface.csv  free-surface roughness per stored frame (runs that write frames)
+Under results/<study>/tables/:
+energy.csv   one row per run and output time: scene, method, parameters, status and every
+             energy.csv column (the input of every figure)
+runs.csv     one row per planned run (including ones not run): status, steps, wall time,
+             throughput, solver iterations, per-phase cost
+surface.csv  free-surface roughness per stored frame (runs that write frames)
 """
 import io
 import json

@@ -499,7 +499,7 @@ class FigureSpec:
     """One matplotlib figure of the study: its key (rules, report), kind, file and scene."""
     key: str
     kind: str                  # figure5 | grid | profiles | cost | radius
-    file: str                  # under results/figures/
+    file: str                  # under results/<study>/figures/
     scene: str = None
     quantity: str = None       # grid figures: kinetic_energy | enstrophy
 

@@ -39,7 +39,7 @@ rule sweep_figure:
         "../scripts/sweep_figure.py"
 
 
-# the full sweeps' own pages (the small ones are sections of results/report/index.html)
+# the full sweeps' own pages (the small ones are sections of results/<study>/report/index.html)
 rule sweep_page:
     input:
         template=str(REPORTS / "sweep_page.html.j2"),

@@ -1,4 +1,4 @@
-"""Snakemake script of rule report: results/report/index.html (sph.study.report)."""
+"""Snakemake script of rule report: results/<study>/report/index.html (sph.study.report)."""
 from sph.study import script_setup
 from sph.study.report import sweep_sections, write_report
 

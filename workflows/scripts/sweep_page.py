@@ -1,4 +1,4 @@
-"""Snakemake script of rule sweep_page: results/report/<sweep>.html (sph.study.report)."""
+"""Snakemake script of rule sweep_page: results/<study>/report/<sweep>.html (sph.study.report)."""
 from sph.study import script_setup
 from sph.study.report import write_sweep_page
 
