@@ -12,6 +12,7 @@ Prints a Markdown table per scene and scale and writes benchmarks/results/job_re
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,8 +50,8 @@ def table(items):
     for r in items:
         groups.setdefault((r["scene"], r["scale"]), []).append(r)
     lines = ["| scene | scale | runs | particles | steps / estimate (max) | CPU s per "
-             "particle-step (max) | longest run (s) | its request (min) | time headroom (min) "
-             "| peak memory (MB, max) | request (MB) | memory headroom (min) |",
+             "particle-step (max) | longest run (s) | its request (min) | time headroom (smallest) "
+             "| peak memory (MB, max) | request (MB) | memory headroom (smallest) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for (scene, scale), rs in sorted(groups.items()):
         longest = max(rs, key=lambda r: r["wall_s"])
@@ -78,7 +79,8 @@ def main():
     h = host()
     text = (f"# Job resources: request against use\n\n"
             f"`python benchmarks/job_resources.py {' '.join(args.folders)}` at "
-            f"{git_commit()}, {h.get('cpu')} ({h.get('cores')} cores); {len(items)} runs.\n\n"
+            f"{git_commit()}, {h.get('cpu')} ({h.get('cores')} cores), "
+            f"{time.strftime('%Y-%m-%d')}; {len(items)} runs.\n\n"
             f"Constants (sph/study/resources.py): {resources.CPU_SECONDS_PER_PARTICLE_STEP:g} "
             f"CPU s per particle-step, ×{resources.TIME_MARGIN:g} time margin, "
             f"{resources.STARTUP_MINUTES:g} min start-up; memory "

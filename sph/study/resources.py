@@ -6,19 +6,26 @@ The estimate rests on two numbers the scene fixes before it runs:
 - steps S = end_time / Δt_est with Δt_est the engine's own CFL rule (sph.simulate
   time_step) at the reference speed v_ref = √(v0² + 2|g|H) (sph.guards): the fastest a
   particle moves if it starts at the larger of the initial and inflow speed and falls the
-  height H that the fluid and solids span. Runs rarely reach v_ref, so S is an upper bound.
+  height H that the fluid and solids span. The default study's runs took 0.7-1.6 S steps
+  (the most: VC runs on the tunnel that outran v_ref); the time margin covers it.
 
-The constants below were measured on the default study (AMD EPYC, 2 cores, 1 thread per
-job; run.json's loop_cpu_seconds, peak_rss_mb and steps) and carry a margin; a job that
-exceeds its request is ended by the cluster with the resource named (SLURM state TIMEOUT or
-"exceeded memory limit"), and a time limit leaves a checkpoint the resubmitted job resumes.
+The constants below rest on the default study's 158 runs (AMD EPYC, 2 cores, 1 thread per
+job; `benchmarks/job_resources.py`, benchmarks/results/job_resources.md): their loop CPU
+seconds per estimated particle-step were at most 5.0e-7 at the default scale (the tunnel)
+and up to 4e-5 on runs of a few seconds, where compiling dominates; the paper-scale
+tunnel's 630-781 s of loop on 2 threads is about 1.1e-6. Peak memory was 205-398 MB, the
+interpreter and the compiler most of it; the benchmark dam break (97 k fluid and 246 k
+boundary particles) peaks at 256 MB (benchmarks/results/dam_break.md), under 600 B per fluid
+particle above the interpreter, so the per-particle terms below are generous. A job that exceeds its request is ended by the
+cluster with the resource named (SLURM state TIMEOUT, or "exceeded memory limit" in the
+SLURM log); a time limit leaves a checkpoint that the resubmitted job resumes.
 """
 import json
 import math
 from functools import lru_cache
 
-# CPU seconds per particle-step of the estimate (N × S), at the largest ratio measured over
-# the default study's runs (tunnel, blocks, dam break, cylinder; see the module docstring)
+# CPU seconds per particle-step of the estimate (N × S): above the largest measured at scale
+# (5.0e-7 default, ~1.1e-6 paper; see the module docstring)
 CPU_SECONDS_PER_PARTICLE_STEP = 2.0e-6
 # a job's fixed cost: interpreter, imports, loading the Numba cache (cold: compiling), frames
 STARTUP_MINUTES = 3.0
@@ -26,7 +33,7 @@ TIME_MARGIN = 3.0            # × the estimate: the estimate is from one machine
 # resident memory: the interpreter with numba, numpy and pandas loaded, plus bytes per
 # allocated fluid particle (its fields, the neighbour lists, the model's arrays) and per
 # boundary particle (position, volume, its cell list)
-BASE_MEMORY_MB = 400.0
+BASE_MEMORY_MB = 400.0       # the largest measured process of a small run: 398 MB
 BYTES_PER_FLUID_PARTICLE = 3000.0
 BYTES_PER_BOUNDARY_PARTICLE = 300.0
 MEMORY_MARGIN = 1.5
