@@ -68,10 +68,8 @@ install_packages() {
     apt-get install -y -qq "${missing[@]}" >/dev/null 2>&1 || {
         apt-get update -qq >/dev/null && apt-get install -y -qq "${missing[@]}" >/dev/null
     } || die "apt-get could not install ${missing[*]}"
-    # the packages' own services would use /etc/slurm and the system munge: not ours
-    for s in slurmctld slurmd munge; do
-        command -v systemctl >/dev/null && systemctl stop "$s" >/dev/null 2>&1 || true
-    done
+    # the packages' own services (if the machine starts them) use the system munge socket and
+    # /etc/slurm: this cluster never talks to them, and leaves them as they are
 }
 
 write_config() {
