@@ -19,7 +19,7 @@ Outputs: DIR/energy.csv (one row per output_interval; bitwise identical across t
 counts), DIR/timing.csv (wall time per row), DIR/run.json (resolved scene, versions,
 git commit, status, steps, throughput, per-phase seconds), DIR/frames/ (particle frames
 as .vtp files for ParaView or pyvista, every 1/frames.fps s, indexed with their times
-by frames.json; only when frames.fps > 0).
+by frames.json and, for ParaView, frames.pvd; only when frames.fps > 0).
 """
 
 

@@ -20,6 +20,29 @@ def _save_polydata(path, points, arrays):
     os.replace(tmp, path)
 
 
+def collection_xml(index):
+    """A ParaView collection (.pvd) of the frames: part 0 the fluid, part 1 the solids, at
+    each frame's simulated time (s), so ParaView's File > Open gives an animated series."""
+    lines = ['<?xml version="1.0"?>',
+             '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
+             '  <Collection>']
+    for e in index:
+        t = repr(float(e["time"]))
+        lines.append(f'    <DataSet timestep="{t}" group="" part="0" name="fluid" '
+                     f'file="{e["fluid"]}"/>')
+        if e.get("solids"):
+            lines.append(f'    <DataSet timestep="{t}" group="" part="1" name="solids" '
+                         f'file="{e["solids"]}"/>')
+    lines += ['  </Collection>', '</VTKFile>', '']
+    return "\n".join(lines)
+
+
+def write_index(frame_dir, index):
+    """frames.json (each frame's time and files) and frames.pvd (the same for ParaView)."""
+    atomic_write_text(frame_dir / "frames.json", json.dumps(index, indent=1) + "\n")
+    atomic_write_text(frame_dir / "frames.pvd", collection_xml(index))
+
+
 class FrameWriter:
     """Fluid particles (velocity; speed, vorticity and ω magnitudes; pressure, last and mean
     since the previous frame) and solids every 1/fps seconds."""
@@ -41,7 +64,7 @@ class FrameWriter:
         self.index = [dict(e) for e in state["index"]]
         self.next_time = state["next_time"]
         self.static_solids = state["static_solids"]
-        atomic_write_text(self.dir / "frames.json", json.dumps(self.index, indent=1) + "\n")
+        write_index(self.dir, self.index)
 
     def due(self, t):
         return t >= self.next_time - 1e-9 / self.fps
@@ -77,6 +100,6 @@ class FrameWriter:
             _save_polydata(self.dir / solids, st.xb, {"body": st.body.astype(np.float32)})
             self.static_solids = solids
         self.index.append({"time": st.time, "fluid": fluid, "solids": self.static_solids})
-        atomic_write_text(self.dir / "frames.json", json.dumps(self.index, indent=1) + "\n")
+        write_index(self.dir, self.index)
         while self.next_time <= st.time + 1e-9 / self.fps:
             self.next_time += 1.0 / self.fps

@@ -182,3 +182,42 @@ def test_ensemble_member_moves_each_particle_by_at_most_its_bound(scene_name):
     assert not np.array_equal(x1, x2)
     x_none, _ = first(4, amp=0.0)
     np.testing.assert_array_equal(x_none, x0)
+
+
+def test_frames_collection_opens_as_a_time_series_that_matches_energy_csv(cli, tmp_path):
+    """frames.pvd: ParaView's time series of the frames. Its times are frames.json's, each
+    time holds the fluid (with every field the README names) and the solids, and where a
+    frame falls on an energy.csv row its particle count, kinetic energy and top speed are
+    that row's (the tunnel emits fluid, so the count changes)."""
+    import pyvista as pv
+    out = tmp_path / "t"
+    r = cli(["run", "hemisphere_tunnel", "--set", "scale=ci", "--set", "end_time=0.6",
+             "--out", str(out), "--quiet"])
+    assert r.returncode == 0, r.stderr
+    meta = json.loads((out / "run.json").read_text())
+    cfg = meta["config"]
+    mass = cfg["density0"] * cfg["fluid_volume_factor"] * (2 * cfg["particle_radius"]) ** 3
+    frames = json.loads((out / "frames" / "frames.json").read_text())
+    energy = pd.read_csv(out / "energy.csv")
+    reader = pv.get_reader(str(out / "frames" / "frames.pvd"))
+    assert reader.time_values == [f["time"] for f in frames]
+    matched, counts = 0, set()
+    for f in frames:
+        reader.set_active_time_value(f["time"])
+        fluid, solids = reader.read()
+        assert fluid.n_points == pv.read(out / "frames" / f["fluid"]).n_points
+        assert solids.n_points == pv.read(out / "frames" / f["solids"]).n_points > 0
+        assert set(fluid.point_data.keys()) == {"velocity", "speed", "vorticity", "omega",
+                                                "pressure", "pressure_mean"}
+        row = energy[(energy["time"] - f["time"]).abs() < 1e-9]
+        if len(row):
+            row = row.iloc[0]
+            v = np.asarray(fluid.point_data["velocity"], dtype=float)
+            assert fluid.n_points == row["n_fluid"]
+            np.testing.assert_allclose(0.5 * mass * (v ** 2).sum(), row["kinetic_energy"],
+                                       rtol=1e-5)
+            np.testing.assert_allclose(np.asarray(fluid.point_data["speed"]).max(),
+                                       row["max_speed"], rtol=1e-5)
+            matched += 1
+            counts.add(fluid.n_points)
+    assert matched >= 5 and len(counts) >= 3
