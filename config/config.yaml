@@ -56,6 +56,10 @@ renders:                  # pyvista off screen (Mesa EGL); placeholders with the
   figure1_time: null      # s; null = the last frame
   figure4_times: [0.8, 1.6, 3.2]        # s; the nearest stored frame is drawn
   window_size: [480, 320] # pixels per panel
+  surface_tunnel_time: null   # s; the surface-and-vorticity figures (null = the last frame)
+  surface_blocks_time: 1.6    # s; near VC's kinetic-energy peak (claim 4)
+  surface_window_size: [560, 360]   # pixels per panel of those figures
+  surface_zoom: 1.5       # their camera zoom (after the same fit as above)
   point_size: 4.0         # sphere size, pixels
   speed_max: null         # m/s, top of the colour map; null = 99th percentile over the panels
   view: [1.0, 0.9, 1.6]   # camera direction (from the scene's centre towards the camera)

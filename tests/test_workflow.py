@@ -35,12 +35,54 @@ def test_report_is_self_contained_and_shows_figures(study):
     # figures 1, 4, 5, energy and enstrophy grids, profiles, cost, radius
     assert len(images) >= 8
     assert all(src.startswith("data:image/png;base64,") for src in images)
-    assert not re.search(r'(src|href)="(?!data:|#)', html), "report links an outside file"
+    # links: to an anchor of the report, or to a run's files beside it (results/ci/...)
+    ids = set(re.findall(r'id="([^"]+)"', html))
+    report_dir = work / "results" / "ci" / "report"
+    links = re.findall(r'href="([^"]+)"', html)
+    assert [h for h in links if h.startswith("#") and h[1:] not in ids] == []
+    outside = [h for h in links if not h.startswith("#")]
+    assert outside and all(h.startswith("../") and (report_dir / h).resolve().exists()
+                           and (report_dir / h).resolve().is_relative_to(report_dir.parent)
+                           for h in outside), [h for h in outside if not (report_dir / h).exists()]
+    assert 'href="#claims"' in html and 'href="#provenance"' in html     # the contents
     for claim in range(1, 8):
-        assert re.search(rf"<td>{claim}</td>", html)
+        assert re.search(rf'<td><a href="#claim-{claim}">{claim}</a></td>', html)
     for word in ("Figure 1", "Figure 4", "Figure 5", "Cost", "VC profile", "Provenance",
                  "missing_methods", "numba"):
         assert word in html
+
+
+def test_every_figure_a_claim_cites_draws_each_reading_it_is_judged_under(study):
+    """A claim that depends on VC's reading of eq. 8 is judged under each reading; every
+    figure it cites says (its PNG metadata, or a render's status) that it draws them all, and
+    every figure and section it cites is an anchor of the report."""
+    from sph.study.figures import read_meta
+    from sph.study.plan import RENDER_SCENE
+    work = study[0]
+    results = work / "results" / "ci"
+    claims = json.loads((results / "tables" / "claims.json").read_text())
+    html = (results / "report" / "index.html").read_text()
+    files = {p.stem: p for p in (results / "figures").glob("*.png")}
+    grid = {"grid_enstrophy_dam_break": "enstrophy_dam_break",
+            "grid_energy_dam_break": "energy_dam_break"}
+    checked = 0
+    for c in claims:
+        judged = [e["reading"] for e in c["readings"]]
+        assert c["figures"] and c["explanation"]
+        for key in c["figures"]:
+            anchor = key if key == "checks" else f"fig-{key}"
+            assert f'id="{anchor}"' in html, (c["id"], key)
+            if key == "checks" or not c["by_reading"]:
+                continue
+            if key in RENDER_SCENE:
+                status = json.loads((results / "figures" / f"{key}.json").read_text())
+                assert status["readings"] == judged, (c["id"], key, status)
+                assert status["status"] == "rendered" or status["reason"]
+            else:
+                meta = read_meta(files[grid.get(key, key)])
+                assert meta["readings"] == judged, (c["id"], key, meta)
+                checked += 1
+    assert judged == ["restore", "increment"] and checked >= 4
 
 
 def test_second_run_does_nothing(study):
@@ -148,7 +190,8 @@ def test_ensemble_members_start_perturbed_and_enter_the_claims(study):
         assert np.max(np.abs(a - b)) <= 0.05 * np.max(np.abs(b)), row.path
     claims = {c["id"]: c for c in json.loads((results / "tables" / "claims.json").read_text())}
     assert all(p["members"] == 3 for p in claims[3]["parts"]), claims[3]["parts"]
-    # Figure 5 draws each compared run's band over its 3 members, from the collected tables
+    # Figure 5 draws each compared run's band over its 3 members, from the collected tables;
+    # VC's increment reading, which has no members (ensemble.readings), is drawn without one
     import yaml
     from snakemake.utils import update_config
     from sph.study.figures import make_all
@@ -158,7 +201,9 @@ def test_ensemble_members_start_perturbed_and_enter_the_claims(study):
     plan = validate_config(cfg, check=False)
     drawn = make_all(plan, results / "tables" / "energy.csv", results / "tables" / "runs.csv",
                      {"figure5": work / "figure5.png"})["figure5"]
-    assert sorted(drawn.values()) == [3, 3, 3], drawn
+    assert {k: v for k, v in drawn.items() if "increment" not in k} == \
+        {"none": 3, "MP ν_t=0.2": 3, "VC α=0.4 (free_vortex, restore)": 3}, drawn
+    assert drawn["VC α=0.4 (free_vortex, increment)"] == 0
 
 
 def test_no_partial_outputs_left(study):
@@ -303,7 +348,8 @@ def _fake_run(run_dir, times, status="completed"):
     (Path(run_dir) / "run.json").write_text(json.dumps({"status": status}))
 
 
-def test_render_from_frames(tmp_path):
+def _render_fake_runs(tmp_path, which, meta=None):
+    """(plan, status): render `which` from fake runs of the ci plan (meta: their run.json)."""
     from sph.study import render
     ok, reason = render.probe()
     if not ok:
@@ -311,14 +357,48 @@ def test_render_from_frames(tmp_path):
     plan = _plan()
     for run in plan.study("dam_break"):
         _fake_run(tmp_path / run.path, [0.0, 0.1, 0.2])
-    status = render.render_figure("figure4", plan, tmp_path, tmp_path / "f4.png",
-                                  tmp_path / "f4.json", theme=ROOT / "reports" /
+        if meta:
+            (tmp_path / run.path / "run.json").write_text(json.dumps(meta))
+    status = render.render_figure(which, plan, tmp_path, tmp_path / f"{which}.png",
+                                  tmp_path / f"{which}.json", theme=ROOT / "reports" /
                                   "pyvista_theme.yaml")
     assert status["status"] == "rendered", status
-    assert status["panels"] == 3 * len(plan.config["renders"]["figure4_times"])
+    return plan, status
+
+
+def test_render_from_frames(tmp_path):
+    plan, status = _render_fake_runs(tmp_path, "figure4")
+    # SSPH, MP and VC under each of the ci study's two readings of eq. 8
+    assert status["readings"] == ["restore", "increment"]
+    assert status["panels"] == 4 * len(plan.config["renders"]["figure4_times"])
     import matplotlib.image as mpimg
-    img = mpimg.imread(tmp_path / "f4.png")
+    img = mpimg.imread(tmp_path / "figure4.png")
     assert img.shape[0] > 200 and img.std() > 0.05   # not a blank page
+
+
+def test_fluid_surface_encloses_the_water_and_drops_lone_droplets():
+    """The surface of a block of lattice particles (spacing d, one particle per d³) encloses
+    the block's volume to within a tenth, and a droplet far from it adds no surface."""
+    from sph.study.render import fluid_surface
+    d = 0.1
+    g = (np.arange(12) + 0.5) * d
+    block = np.array([[x, y, z] for x in g for y in g[:8] for z in g])
+    drop = np.array([[0.6, 2.5, 0.6]])
+    surf = fluid_surface(np.concatenate([block, drop]), d)
+    assert surf is not None and surf.n_cells > 0
+    assert surf.volume == pytest.approx(1.2 * 0.8 * 1.2, rel=0.1)
+    assert surf.bounds[3] < 0.8 + 2 * d                       # nothing near the droplet
+    assert fluid_surface(drop, d) is None
+
+
+def test_surface_figure_from_frames(tmp_path):
+    """The surface and vorticity figure: one row per compared run, two panels each."""
+    _, status = _render_fake_runs(tmp_path, "surface_blocks",
+                                  {"status": "completed", "config": {"particle_radius": 0.05}})
+    assert status["panels"] == 2 * 4 and status["readings"] == ["restore", "increment"]
+    import matplotlib.image as mpimg
+    img = mpimg.imread(tmp_path / "surface_blocks.png")
+    assert img.shape[0] > 300 and img.std() > 0.05
 
 
 def test_render_degrades_when_vtk_crashes(tmp_path, monkeypatch):
@@ -370,6 +450,28 @@ def test_surface_roughness_matches_naive():
     assert r == pytest.approx(r0, rel=1e-12)
     flat = np.array([[i * 0.1, 0.5, j * 0.1] for i in range(10) for j in range(10)])
     assert surface_roughness(flat, 0.1)[0] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_surface_roughness_ignores_spray_and_the_fluid_on_the_walls():
+    """A flat pool (5 layers, spacing 0.1 m, 2 × 2 particles per column) is smooth, however
+    much spray flies above it and however high the fluid climbs the walls, once the measure
+    skips stacks of fewer than 4 particles above a gap and the columns next to the walls;
+    without those options the same points read as rough."""
+    from sph.study.collect import surface_region, surface_roughness
+    d = 0.1
+    g = np.arange(0.05, 2.0, d)
+    pool = np.array([[x, y, z] for x in g for z in g for y in np.arange(5) * d])
+    spray = np.array([[0.55, 1.5, 0.55], [1.05, 1.2, 1.45], [1.35, 2.0, 0.75]])
+    sheet = np.array([[x, y, z] for x in g for z in (0.05, 0.15) for y in np.arange(5, 15) * d])
+    pts = np.concatenate([pool, spray, sheet])
+    cfg = {"boundaries": [{"type": "box_walls", "min": [0.0, 0.0, 0.0], "max": [2.0, 3.0, 2.0]}]}
+    region = surface_region(cfg, 1, 2 * d)
+    r, n = surface_roughness(pts, 2 * d, up=1, gap=2 * d, min_stack=4, inside=region)
+    assert n > 0 and r == pytest.approx(0.0, abs=1e-12)
+    assert surface_roughness(pts, 2 * d, up=1)[0] > 0.05
+    bumpy = pool + np.where(pool[:, [1]] == 4 * d, [0, 1, 0], 0) * \
+        0.03 * np.sin(7 * pool[:, [0]])             # a wavy top layer reads as rough again
+    assert surface_roughness(bumpy, 2 * d, up=1, gap=2 * d, min_stack=4, inside=region)[0] > 0.001
 
 
 # default: 2 scenes × (none + 3 VC × 2 readings + 3 MP) + the literal profile + MP without

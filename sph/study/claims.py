@@ -23,7 +23,7 @@ import pandas as pd
 
 from ..schema import ConfigError
 from .plan import (compared_run, fmt_value, grid_series, label_of, load_run_scene, param_value,
-                   primary_of, swept_methods)
+                   primary_of, swept_methods, vc_readings, with_reading)
 
 # the paper's claims 3-6 are about these two methods (registry names)
 MP, VC = "micropolar", "velocity_correction"
@@ -196,20 +196,6 @@ def fmt(x, digits=3):
     return f"{x:.{digits}g}"
 
 
-def vc_readings(plan):
-    """The readings of eq. 8 among the study's VC runs (a run that names none: the default),
-    the compared one first; [None] without VC runs (every claim is then judged once)."""
-    found = []
-    for r in plan.study():
-        reading = param_value(r, "reading") if r.method == VC else None
-        if reading is not None and reading not in found:
-            found.append(reading)
-    if not found:
-        return [None]
-    compared = plan.config["figures"]["compare"].get(VC, {}).get("reading", found[0])
-    return sorted(found, key=lambda x: (x != compared, found.index(x)))
-
-
 def member_count(plan):
     """The number of ensemble members (seeds 1 .. N; 0 without an ensemble)."""
     return max((len(v) for v in plan.members.values()), default=0)
@@ -240,11 +226,7 @@ def evaluate(plan, energy, runs, surface, results):
     for claim in CLAIMS:
         entries = []
         for reading in vc_readings(plan):
-            p = plan
-            if reading is not None:
-                cfg = copy.deepcopy(plan.config)
-                cfg["figures"]["compare"].setdefault(VC, {})["reading"] = reading
-                p = dataclasses.replace(plan, config=cfg)
+            p = with_reading(plan, reading)
             parts = _judge_claim(claim, data, p, members)
             entry = {"reading": reading, "verdict": combine(parts), "parts": parts,
                      "evidence": "; ".join(f"{q['name']}: {q['evidence']}" for q in parts)}
@@ -253,7 +235,9 @@ def evaluate(plan, energy, runs, surface, results):
                 entry["other_resolution"] = resolution_entry(entry["verdict"], other, plan)
             entries.append(entry)
         first = entries[0]
-        out.append({"id": claim.id, "claim": claim.text, "figure": claim.see,
+        see = [k.format(tunnel=plan.config["figures"]["tunnel_scene"]) for k in claim.see]
+        out.append({"id": claim.id, "claim": claim.text, "figures": see,
+                    "explanation": claim.explain(plan.config), "by_reading": claim.by_reading,
                     "verdict": first["verdict"], "parts": first["parts"],
                     "evidence": first["evidence"], "readings": entries})
     return out
@@ -368,7 +352,7 @@ def claim2(data, cfg):
         if all(math.isfinite(x) for x in rough):
             parts.append(part(rough_name, HOLDS if monotone(rough) else FAILS,
                               f"{sym} = {vals}: surface roughness for t ≥ {w:g}·T = "
-                              + ", ".join(fmt(1e3 * x) for x in rough) + " mm"
+                              + ", ".join(fmt(100 * x) for x in rough) + " cm"
                               + ("" if monotone(rough) else " (does not rise)"),
                               smallest_rise(rough), runs, RISE))
         else:
@@ -404,7 +388,7 @@ def claim3(data, cfg):
         if math.isfinite(ev[1]) and math.isfinite(mv[1]) and mv[1] > 0:
             rr = ev[1] / mv[1]
             parts.append(part("roughness ratio", HOLDS if 1 / x <= rr <= x else FAILS,
-                              f"{fmt(1e3 * ev[1])} / {fmt(1e3 * mv[1])} mm = {fmt(rr)}",
+                              f"{fmt(100 * ev[1])} / {fmt(100 * mv[1])} cm = {fmt(rr)}",
                               rr, [vc, mp], similar))
         else:
             parts.append(part("roughness ratio", NA, "no roughness in the window",
@@ -739,24 +723,113 @@ def spin_fraction(run):
 class Claim:
     id: int
     text: str          # the claim, in the paper's words
-    see: str           # where the report shows it
+    see: tuple         # the report's figures and sections that show it (figure keys;
+                       # "{tunnel}": the tunnel scene's name)
     judge: object      # (Data, config) -> [part, ...]
+    explain: object    # config -> what the paper says, what is measured, the threshold, why
     resolved: bool = True   # judged again at the other resolution (its runs depend on it)
+    by_reading: bool = True  # its runs, and so its verdict, depend on VC's reading of eq. 8
+
+
+def _explain1(cfg):
+    c = cfg["checks"]["identity"]
+    return (f"The paper says VC with α = 0 and MP with ν_t = 0 are SSPH. Both run the "
+            f"{c['scene']} scene ({c['scale']} scale, {c['overrides'].get('end_time', '')} s) "
+            f"beside the none run, and their energy.csv must equal none's byte for byte: with "
+            f"the parameter at 0 a model must not touch the flow at all, so even a round-off "
+            f"difference fails it.")
+
+
+def _explain2(cfg):
+    c = cfg["claims"]
+    return (f"The paper's Figure 1 shows the wake behind the hemisphere growing more turbulent "
+            f"as α and ν_t rise. For every value of the grid we average two measures over the "
+            f"second part of the run (t ≥ {c['window_start']:g}·T, once the inflow has filled "
+            f"the channel): the specific enstrophy ½⟨|∇×v|²⟩ (1/s², half the squared "
+            f"vorticity per unit fluid mass) and the free surface's roughness (the RMS of its "
+            f"height about the local mean, away from the walls; cm). The claim holds if both rise at every step of the "
+            f"grid (the smallest ratio of consecutive values is above 1): a strict rise is the "
+            f"plainest reading of \"grows\". The figure's whiskers are the ensemble's spread; a "
+            f"part whose members disagree is inconclusive.")
+
+
+def _explain3(cfg):
+    x = cfg["claims"]["similar_ratio"]
+    vc = cfg["figures"]["compare"].get(VC, {})
+    mp = cfg["figures"]["compare"].get(MP, {})
+    return (f"The paper sets VC at α = {vc.get('relax_factor', '?')} beside MP at "
+            f"ν_t = {mp.get('transfer_coefficient', '?')} as equally violent. We divide the "
+            f"compared VC run's window means (claim 2's two measures) by the MP run's; it holds "
+            f"if each ratio lies within ×[{1 / x:.3g}, {x:g}], the band drawn around MP in the "
+            f"figure. ×{x:g} is our reading of \"about as violent\" for quantities that vary by "
+            f"factors along the grid (the config's claims.similar_ratio).")
+
+
+def _explain4(cfg):
+    lo, hi = cfg["claims"]["peak_time"]
+    return (f"In the paper's Figure 5 both models carry more kinetic energy than SSPH once the "
+            f"blocks hit the water, and VC has a large peak near 1.6 s. We compare each "
+            f"model's time-mean E_kin over the whole run with SSPH's (the dotted lines of "
+            f"Figure 5; above 1 holds), and require VC's maximum to fall inside "
+            f"[{lo:g}, {hi:g}] s (the yellow window: ±{(hi - lo) / 2:g} s around "
+            f"{(hi + lo) / 2:g} s; the paper's text names 1.6 s but no drop height or impact "
+            f"time to tie it to our scene, so the numbers state our impact times beside it) "
+            f"and to exceed SSPH's maximum.")
+
+
+def _explain5(cfg):
+    c = cfg["claims"]
+    return (f"The paper says MP settles into a dynamic equilibrium whose kinetic energy does "
+            f"not decay, while VC comes to rest like SSPH. Over the last "
+            f"{100 * c['late_fraction']:g} % of the run (the grey window of Figure 5; it must "
+            f"start after {c['min_late_start']:g} s, once the splash is over) we take each "
+            f"model's mean E_kin against SSPH's (the thick segments) and the slope of "
+            f"ln E_kin. MP holds if its late mean is at least ×{c['equilibrium_ratio']:g} "
+            f"SSPH's and its slope at least {c['equilibrium_slope']:g} 1/s (not decaying); VC "
+            f"holds if its late mean is at most ×{c['rest_ratio']:g} SSPH's and it decays at "
+            f"least as fast as SSPH less {abs(c['equilibrium_slope']):g} 1/s.")
+
+
+def _explain6(cfg):
+    n = cfg["claims"]["negligible_cost"]
+    return (f"The paper says VC adds a negligible cost per step, unlike MP. The engine times "
+            f"the turbulence stage on its own; its extra share of the step over SSPH's share "
+            f"must stay ≤ {100 * n:g} % in every VC run, and the compared VC run's CPU time "
+            f"for the whole run ≤ ×{1 + n:g} SSPH's on every scene (time to solution: extra "
+            f"steps and solver iterations count). Timings depend on the machine and on the "
+            f"jobs beside it: the verdict can change between machines.")
+
+
+def _explain7(cfg):
+    r = cfg["checks"]["radius"]
+    k = cfg["claims"]["spin_energy_factor"]
+    return (f"The paper's eq. 5 says SSPH loses rotational energy because a particle cannot "
+            f"hold its own spin, so the loss grows with the particle radius r. A fluid cylinder "
+            f"({r['scene']}) spins rigidly at r = {', '.join(f'{x:g}' for x in r['radii'])} m "
+            f"for {r['overrides'].get('end_time', '')} s. It holds if the fraction of E_kin "
+            f"lost grows with r and is within ×[{1 / k:.3g}, {k:g}] of the spin energy "
+            f"Σ½J_iΩ² the particles cannot hold, eq. 5's own prediction.")
 
 
 # The paper's claims, each with the function that judges it (docs/methods.md §6).
 CLAIMS = [
-    Claim(1, "α = 0 and ν_t = 0 equal SSPH.", "identity check", claim1, resolved=False),
+    Claim(1, "α = 0 and ν_t = 0 equal SSPH.", ("checks",), claim1, _explain1, resolved=False,
+          by_reading=False),
     Claim(2, "Turbulence grows with α and with ν_t (hemisphere tunnel: enstrophy and "
-             "free-surface roughness).", "Figure 1, enstrophy grid", claim2),
-    Claim(3, "VC at α = 0.4 looks about as violent as MP at ν_t = 0.2.", "Figure 1", claim3),
+             "free-surface roughness).",
+          ("claims_tunnel", "grid_enstrophy_{tunnel}", "figure1", "surface_tunnel"), claim2,
+          _explain2),
+    Claim(3, "VC at α = 0.4 looks about as violent as MP at ν_t = 0.2.",
+          ("claims_tunnel", "figure1", "surface_tunnel"), claim3, _explain3),
     Claim(4, "Falling blocks: MP and VC both carry more kinetic energy than SSPH; VC has a "
-             "large peak near t = 1.6 s.", "Figure 5", claim4),
+             "large peak near t = 1.6 s.", ("figure5", "figure4", "surface_blocks"), claim4,
+          _explain4),
     Claim(5, "Late time: MP settles into a dynamic equilibrium whose kinetic energy does not "
-             "decay; VC decays to rest like SSPH.", "Figure 5", claim5),
-    Claim(6, "VC costs negligible extra time per step (against MP's).", "cost table", claim6),
+             "decay; VC decays to rest like SSPH.", ("figure5",), claim5, _explain5),
+    Claim(6, "VC costs negligible extra time per step (against MP's).", ("cost",), claim6,
+          _explain6, by_reading=False),
     Claim(7, "Rotational energy lost by SSPH grows with particle radius (eq. 5).",
-          "radius check", claim7, resolved=False),
+          ("radius",), claim7, _explain7, resolved=False, by_reading=False),
 ]
 
 

@@ -138,24 +138,41 @@ def read_points(path):
     return np.asarray(mesh.points), {k: np.asarray(mesh.point_data[k]) for k in mesh.point_data}
 
 
-def surface_roughness(points, cell, up=1):
-    """RMS of the free surface's height about its local 3 × 3-column mean.
+def surface_roughness(points, cell, up=1, gap=None, min_stack=1, inside=None):
+    """RMS of the free surface's height about its local 3 × 3-column mean (m).
 
-    Particles are binned into vertical columns of width `cell` on the two horizontal axes;
-    the surface height of a column is its highest particle. Only columns whose 8 neighbours
-    are all occupied count, so walls and the fluid's edge do not. Returns (roughness, n).
+    Particles are binned into vertical columns of width `cell` on the two horizontal axes.
+    A column's particles split into stacks wherever two neighbours in height are more than
+    `gap` apart (None: one stack); its surface height is the top of its highest stack of at
+    least `min_stack` particles, so a droplet or a thin spray above the water does not count.
+    Only the region `inside` ((lo, hi) on the horizontal axes; None: every particle) is
+    binned, and only columns whose 8 neighbours all have a surface count, so walls and the
+    fluid's edge do not. Returns (roughness, number of columns counted).
     """
+    hor = [a for a in range(3) if a != up]
+    if inside is not None:
+        lo, hi = (np.asarray(v, dtype=float) for v in inside)
+        keep = np.all((points[:, hor] >= lo) & (points[:, hor] < hi), axis=1)
+        points = points[keep]
     if len(points) == 0:
         return math.nan, 0
-    hor = [a for a in range(3) if a != up]
-    ij = np.floor((points[:, hor] - points[:, hor].min(axis=0)) / cell).astype(np.int64)
+    origin = lo if inside is not None else points[:, hor].min(axis=0)
+    ij = np.floor((points[:, hor] - origin) / cell).astype(np.int64)
     nx, nz = ij.max(axis=0) + 1
-    h = np.full((nx + 2, nz + 2), np.nan)
     flat = (ij[:, 0] + 1) * (nz + 2) + (ij[:, 1] + 1)
-    top = np.full(h.size, -np.inf)
-    np.maximum.at(top, flat, points[:, up])
+    order = np.lexsort((points[:, up], flat))
+    col, y = flat[order], points[order, up]
+    starts = np.r_[True, col[1:] != col[:-1]]
+    if gap is not None:
+        starts |= np.r_[True, np.diff(y) > gap]
+    stack = np.cumsum(starts) - 1                       # stack id of each particle, by height
+    size = np.bincount(stack)
+    ends = np.r_[stack[1:] != stack[:-1], True]         # the top particle of each stack
+    ok = ends & (size[stack] >= min_stack)
+    top = np.full((nx + 2) * (nz + 2), -np.inf)
+    np.maximum.at(top, col[ok], y[ok])                  # the highest qualifying stack's top
     top[~np.isfinite(top)] = np.nan
-    h = top.reshape(h.shape)
+    h = top.reshape(nx + 2, nz + 2)
     core = h[1:-1, 1:-1]
     neigh = np.stack([h[1 + di:h.shape[0] - 1 + di, 1 + dj:h.shape[1] - 1 + dj]
                       for di in (-1, 0, 1) for dj in (-1, 0, 1) if (di, dj) != (0, 0)])
@@ -166,6 +183,19 @@ def surface_roughness(points, cell, up=1):
     return float(np.sqrt(np.mean(dev ** 2))), int(ok.sum())
 
 
+def surface_region(cfg, up, cell):
+    """(lo, hi) on the horizontal axes of the walls' interior (box_walls) less one column
+    on every side, where the fluid climbing or spilling over a wall would count; None
+    without walls."""
+    hor = [a for a in range(3) if a != up]
+    walls = [b for b in cfg.get("boundaries", []) if b.get("type") == "box_walls"]
+    if not walls:
+        return None
+    lo = np.max([np.asarray(b["min"], dtype=float)[hor] for b in walls], axis=0) + cell
+    hi = np.min([np.asarray(b["max"], dtype=float)[hor] for b in walls], axis=0) - cell
+    return (lo, hi) if np.all(hi > lo) else None
+
+
 def surface_rows(run_dir, meta, base):
     frames = frame_list(run_dir)
     if not frames:
@@ -174,6 +204,7 @@ def surface_rows(run_dir, meta, base):
     r = float(cfg.get("particle_radius", 0.025))
     g = np.asarray(cfg.get("gravity", [0, -9.81, 0]), dtype=float)
     up = int(np.argmax(np.abs(g))) if np.any(g) else 1
+    cell = 4 * r     # two spacings: a column holds about 4 particles per layer
     out = []
     for t, fluid, _ in frames:
         try:
@@ -181,7 +212,8 @@ def surface_rows(run_dir, meta, base):
         except Exception as e:  # a damaged frame is reported, not fatal
             print(f"warning: {fluid}: {e}")
             continue
-        rough, ncol = surface_roughness(pts, 4 * r, up)
+        rough, ncol = surface_roughness(pts, cell, up, gap=cell, min_stack=4,
+                                        inside=surface_region(cfg, up, cell))
         out.append({**base, "time": t, "roughness": rough, "surface_columns": ncol,
                     "n_fluid": len(pts)})
     return out

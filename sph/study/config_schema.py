@@ -122,6 +122,15 @@ CONFIG_SCHEMA = {
                                min_items=1),
         "window_size": Items(Key("int", 0, "", "px", lo=64, hi=4096), [480, 320],
                              "pixels per panel", "px", min_items=2, max_items=2),
+        "surface_tunnel_time": Key("float", None, "time of the tunnel's surface and vorticity "
+                                   "figure; null = the last frame", "s", lo=0),
+        "surface_blocks_time": Key("float", 1.6, "time of the falling blocks' surface and "
+                                   "vorticity figure (the nearest frame)", "s", lo=0),
+        "surface_zoom": Key("float", 1.5, "camera zoom of the surface figures", lo=0,
+                            lo_open=True),
+        "surface_window_size": Items(Key("int", 0, "", "px", lo=64, hi=4096), [560, 360],
+                                     "pixels per panel of the surface figures", "px",
+                                     min_items=2, max_items=2),
         "point_size": Key("float", 4.0, "sphere size", "px", lo=0, lo_open=True),
         "speed_max": Key("float", None, "top of the colour map; null = 99th percentile over "
                          "the panels", "m/s", lo=0, lo_open=True),

@@ -4,6 +4,7 @@ Each function takes the plan, the collected tables and an output path; a figure 
 runs are missing still gets a PNG that says what is missing, so the report never breaks.
 """
 import io
+import json
 import math
 
 import matplotlib
@@ -13,11 +14,16 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from .. import outputs  # noqa: E402
-from .plan import (color_of, compare_runs, figure_specs, grid_series, label_of,  # noqa: E402
-                   primary_of, swept_methods)
+from .plan import (color_of, compare_runs, compared_run, figure_specs, grid_series,  # noqa: E402
+                   label_of, panel_families, primary_of, swept_methods, vc_readings,
+                   with_reading)
+
+VC, MP = "velocity_correction", "micropolar"
+READING_STYLE = {"restore": "-", "increment": "--", None: "-"}
 
 QUANTITY = {"kinetic_energy": ("kinetic energy E_kin", "J"),
             "enstrophy": ("enstrophy Σ ½m|∇×v|²", "kg/s²"),
+            "specific_enstrophy": ("specific enstrophy ½⟨|∇×v|²⟩", "1/s²"),
             "rotational_energy": ("stored rotational energy Σ ½m r²|ω|²", "J"),
             "potential_energy": ("potential energy", "J")}
 
@@ -27,9 +33,15 @@ def use_style(path):
         plt.style.use(str(path))
 
 
-def save(fig, path, dpi=None):
+META_KEY = "sph-figure"      # the PNG text chunk that says what a figure draws (JSON)
+
+
+def save(fig, path, dpi=None, meta=None):
+    """Write the figure as PNG; meta (readings drawn, quantity, unit, windows) goes into the
+    PNG's text chunk META_KEY, where tests and readers find it."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    fig.savefig(buf, format="png", dpi=dpi,
+                metadata={META_KEY: json.dumps(meta, sort_keys=True)} if meta else None)
     plt.close(fig)
     outputs.atomic_write_bytes(path, buf.getvalue())
 
@@ -64,8 +76,16 @@ def _plot(ax, df, row, label, quantity="kinetic_energy", **kw):
     return line
 
 
-def _clip(*axes):
-    """Fit the y range to the runs that did not diverge (a blow-up would flatten the rest)."""
+def _clip(*axes, shared=False):
+    """Fit the y range to the runs that did not diverge (a blow-up would flatten the rest);
+    shared: axes that share y get the range of them all."""
+    if shared:
+        lims = [getattr(ax, "_sph_ylim", None) for ax in axes]
+        lims = [lim for lim in lims if lim and np.isfinite(lim).all()]
+        if lims:
+            union = (min(lo for lo, _ in lims), max(hi for _, hi in lims))
+            for ax in axes:
+                ax._sph_ylim = union
     for ax in axes:
         lim = getattr(ax, "_sph_ylim", None)
         if lim and np.isfinite(lim).all():
@@ -89,61 +109,243 @@ def _band(ax, plan, run, series, status, quantity, color):
     return len(done)
 
 
+def read_meta(path):
+    """What a figure says it draws (save's meta), or {}."""
+    from PIL import Image
+    with Image.open(path) as img:
+        text = img.text.get(META_KEY)
+    return json.loads(text) if text else {}
+
+
+def claim_window(plan, runs_tab, run):
+    """(start, end) s of claims 2–3's window of a run: t ≥ window_start · its end time."""
+    row = _status(runs_tab).get(run.path) if run is not None else None
+    if not row:
+        return None
+    end = float(row.get("end_time") or math.nan)
+    return (plan.config["claims"]["window_start"] * end, end) if math.isfinite(end) else None
+
+
+def _specific(series, status, path):
+    """A run's rows with column specific_enstrophy (claims 2–3's ½⟨|∇×v|²⟩, 1/s²)."""
+    from .claims import specific_enstrophy
+    df = series[path]
+    return df.assign(specific_enstrophy=specific_enstrophy(df, status[path]))
+
+
+def _relative_to(series, path, base_path, quantity, scale=1e-6):
+    """A run's rows with column `relative` = (q − q_none)·scale at the none run's times."""
+    df, base = series[path], series[base_path]
+    ref = np.interp(df["time"], base["time"], base[quantity], right=np.nan)
+    return df.assign(relative=scale * (df[quantity] - ref))
+
+
 def figure5(plan, etab, runs_tab, out, dpi=None):
-    """Falling blocks: kinetic energy over time, none vs MP vs VC (the compared pair), each
-    with its ensemble's min–max band (etab: the runs' and their members' rows). Returns
-    {run label: members in its band (1: no band)}."""
+    """Falling blocks: kinetic energy over time, none vs MP vs VC (the compared runs), one
+    panel per reading of eq. 8, each run with its ensemble's min–max band (etab: the runs'
+    and their members' rows); claim 4's peak window and time means, claim 5's late window
+    and late means drawn. Returns {run label: members in its band (0 or 1: no band)}."""
     scene = plan.config["figures"]["blocks_scene"]
+    c = plan.config["claims"]
     series, status = _runs(etab), _status(runs_tab)
-    fig, ax = plt.subplots(figsize=(7, 3.6))
-    drawn = {}
-    for run in compare_runs(plan, scene):
-        if run is None or run.path not in series:
+    readings = vc_readings(plan)
+    fig, axes = plt.subplots(1, len(readings), figsize=(5.2 * len(readings), 4.0),
+                             squeeze=False, layout="constrained")
+    axes = axes[0]
+    drawn, means = {}, {}
+    meta = {"figure": "figure5", "scene": scene, "quantity": "kinetic_energy", "unit": "J",
+            "readings": [r for r in readings if r is not None], "runs": [], "means": means}
+    base = plan.baseline(scene)
+    for ax, reading in zip(axes, readings):
+        view = with_reading(plan, reading)
+        runs = [base, compared_run(view, scene, MP), compared_run(view, scene, VC)]
+        here = 0
+        for run in runs:
+            if run is None or run.path not in series:
+                continue
+            n = _band(ax, plan, run, series, status, "kinetic_energy", color_of(run.method))
+            df = series[run.path]
+            line = _plot(ax, df, status.get(run.path),
+                         run.label + (f" (band: {n} members)" if n > 1 else ""),
+                         color=color_of(run.method))
+            drawn[run.label], here = n, here + 1
+            meta["runs"].append(run.path)
+            if (status.get(run.path) or {}).get("status") == "completed":
+                t, e = df["time"].to_numpy(), df["kinetic_energy"].to_numpy()
+                mean = float(np.mean(e))                   # claim 4: the time mean
+                ax.axhline(mean, color=line.get_color(), ls=":", lw=1.0)
+                start = t[-1] * (1 - c["late_fraction"])   # claim 5: the late mean
+                late = float(np.mean(e[t >= start - 1e-12]))
+                ax.plot([start, t[-1]], [late, late], color=line.get_color(), lw=4, alpha=0.6,
+                        solid_capstyle="butt")
+                means[run.path] = {"time_mean": mean, "late_mean": late}
+        if not here:
+            _empty(ax, f"no finished runs of {scene}")
             continue
-        n = _band(ax, plan, run, series, status, "kinetic_energy", color_of(run.method))
-        _plot(ax, series[run.path], status.get(run.path),
-              run.label + (f" (band: {n} members)" if n > 1 else ""), color=color_of(run.method))
-        drawn[run.label] = n
-    if not drawn:
-        _empty(ax, f"no finished runs of {scene}")
-    else:
+        lo, hi = c["peak_time"]
+        ax.axvspan(lo, hi, color="#f4d35e", alpha=0.25, lw=0, label="claim 4: peak window")
+        if base is not None and base.path in series:
+            t_end = float(series[base.path]["time"].iloc[-1])
+            start = t_end * (1 - c["late_fraction"])
+            ax.axvspan(start, t_end, color="0.6", alpha=0.15, lw=0,
+                       label="claim 5: late window")
+            meta["windows"] = {"peak": [lo, hi], "late": [start, t_end]}
         ax.set_xlabel("time (s)")
         ax.set_ylabel("fluid kinetic energy (J)")
-        ax.legend()
+        ax.set_title(f"VC {reading}" if reading else scene, fontsize=10)
+        ax.legend(fontsize=7)
         _clip(ax)
-    ax.set_title(f"Figure 5: kinetic energy of the fluid, {scene}")
-    save(fig, out, dpi)
+    meta["runs"] = list(dict.fromkeys(meta["runs"]))
+    fig.suptitle(f"Figure 5: kinetic energy of the fluid, {scene} (dotted: each run's time "
+                 f"mean; thick: its late mean)", fontsize=10)
+    save(fig, out, dpi, meta)
     return drawn
 
 
 def grid(plan, etab, runs_tab, scene, quantity, out, dpi=None):
-    """One panel per method: the quantity over time for each grid value (0 = none)."""
+    """One panel per method (VC per reading): the quantity over time for each grid value
+    (0 = none). Enstrophy is drawn as claims 2–3 read it, ½⟨|∇×v|²⟩ in 1/s², with their
+    window shaded on the tunnel; the tunnel's kinetic energy, which the mean flow dominates,
+    as the percentage difference from the none run."""
     series, status = _runs(etab), _status(runs_tab)
-    name, unit = QUANTITY[quantity]
-    methods = swept_methods()
-    fig, axes = plt.subplots(1, len(methods), figsize=(3.8 * max(len(methods), 1), 3.4),
-                             sharey=True)
-    for ax, method in zip(np.atleast_1d(axes), methods):
+    tunnel = scene == plan.config["figures"]["tunnel_scene"]
+    relative = quantity == "kinetic_energy" and tunnel
+    column = "specific_enstrophy" if quantity == "enstrophy" else quantity
+    name, unit = QUANTITY[column]
+    if relative:
+        name, unit = "E_kin − E_kin(SSPH) at the same time", "MJ"
+    fams = panel_families(plan)
+    fig, axes = plt.subplots(1, len(fams), figsize=(3.6 * max(len(fams), 1), 3.4), sharey=True,
+                             squeeze=False)
+    axes = axes[0]
+    meta = {"figure": figure_key_of(scene, quantity), "scene": scene, "quantity": column,
+            "unit": unit, "readings": [r for *_, r in fams if r is not None], "runs": [],
+            "relative_to_none": relative}
+    for ax, (method, view, title, reading) in zip(axes, fams):
         key, sym = primary_of(method)
-        pts = [(v, r) for v, r in grid_series(plan, scene, method) if r.path in series]
+        pts = [(v, r) for v, r in grid_series(view, scene, method) if r.path in series]
         vmax = max([v for v, _ in pts] + [1e-9])
         cmap = plt.get_cmap("viridis")
+        base = view.baseline(scene)
         for v, r in pts:
-            _plot(ax, series[r.path], status.get(r.path), f"{sym} = {v:g}" +
-                  (" (none)" if r.method == "none" else ""), quantity,
+            if relative:
+                if base is None or base.path not in series:
+                    continue
+                df, col = _relative_to(series, r.path, base.path, quantity), "relative"
+            elif column == "specific_enstrophy":
+                df, col = _specific(series, status, r.path), column
+            else:
+                df, col = series[r.path], column
+            _plot(ax, df, status.get(r.path), f"{sym} = {v:g}" +
+                  (" (none)" if r.method == "none" else ""), col,
                   color=cmap(0.85 * v / vmax) if r.method != "none" else "#333333")
-        ax.set_title(f"{label_of(method)}: {scene}")
+            meta["runs"].append(r.path)
+        ax.set_title(f"{title}: {scene}", fontsize=9)
         if len(pts) <= 1:
             _empty(ax, f"no {label_of(method)} runs finished" if not pts else
                    f"only the none run: {label_of(method)} not run")
             if pts:
                 ax.legend()
             continue
+        if quantity == "enstrophy" and tunnel:
+            window = claim_window(plan, runs_tab, pts[0][1])
+            if window:
+                ax.axvspan(*window, color="0.6", alpha=0.15, lw=0, label="claims 2–3 window")
+                meta["window"] = list(window)
         ax.set_xlabel("time (s)")
-        ax.legend()
-    _clip(*np.atleast_1d(axes))
-    np.atleast_1d(axes)[0].set_ylabel(f"{name} ({unit})")
-    save(fig, out, dpi)
+        ax.legend(fontsize=7)
+    meta["runs"] = list(dict.fromkeys(meta["runs"]))
+    _clip(*axes, shared=True)
+    axes[0].set_ylabel(f"{name} ({unit})")
+    save(fig, out, dpi, meta)
+
+
+def figure_key_of(scene, quantity):
+    from .plan import figure_key
+    return figure_key("grid", scene, quantity)
+
+
+def _window_values(data, plan, run, w):
+    """(enstrophy, roughness) window means of a run and [(…)] of its completed members."""
+    from .claims import _window_metrics
+    own = _window_metrics(data, run, w) if data.status(run) == "completed" else (math.nan,) * 2
+    members = [_window_metrics(data, m, w) for m in plan.ensemble(run)
+               if data.status(m) == "completed"]
+    return own, members
+
+
+def claims_tunnel(plan, etab, runs_tab, surface, out, dpi=None):
+    """Claims 2–3 as they are judged: the window means of ½⟨|∇×v|²⟩ (1/s²) and of the surface
+    roughness against α and ν_t, one line per method (VC per reading), each point labelled
+    with its value; whiskers span the ensemble members; claim 3's range ×[1/s, s] of the
+    compared MP run drawn as a bar at the compared VC run's α, both runs ringed; a run that
+    did not complete is a × on the axis (it has no window mean)."""
+    from .claims import Data
+    scene = plan.config["figures"]["tunnel_scene"]
+    c = plan.config["claims"]
+    w, x = c["window_start"], c["similar_ratio"]
+    data = Data(plan, etab, runs_tab, surface, ".")
+    fams = panel_families(plan)
+    framed = any(p in data.surface for p in data.runs)
+    measures = [("specific enstrophy ½⟨|∇×v|²⟩", "1/s²", 0, 1.0)] + \
+        ([("surface roughness (RMS height)", "cm", 1, 100.0)] if framed else [])
+    fig, axes = plt.subplots(1, len(measures), figsize=(5.6 * len(measures), 4.0), squeeze=False)
+    axes = axes[0]
+    meta = {"figure": "claims_tunnel", "scene": scene, "readings": [r for *_, r in fams if r],
+            "window_start": w, "similar_ratio": x,
+            "quantities": [{"name": n, "unit": u} for n, u, _, _ in measures], "values": {}}
+    mp = compared_run(plan, scene, MP)
+    for ax, (name, unit, k, scale) in zip(axes, measures):
+        for method, view, title, reading in fams:
+            key, sym = primary_of(method)
+            pts, lost = [], []
+            for v, r in grid_series(view, scene, method):
+                own, members = _window_values(data, plan, r, w)
+                pts.append((v, scale * own[k], [scale * m[k] for m in members
+                                                if math.isfinite(m[k])], r))
+                if data.status(r) != "completed":
+                    lost.append((v, data.status(r)))
+            pts = [p for p in pts if math.isfinite(p[1])]
+            color = color_of(method) or "#333333"
+            for v, _ in lost:              # a run that did not complete has no window mean
+                ax.plot([v], [0.02], marker="x", color=color, ms=8,
+                        transform=ax.get_xaxis_transform())
+            if lost:
+                why = ", ".join(sorted({st for _, st in lost}))
+                ax.annotate(f"× {title}: {len(lost)} {why}, no mean",
+                            (max(v for v, _ in lost), 0.02), xycoords=("data", "axes fraction"),
+                            textcoords="offset points", xytext=(-4, 8), ha="right", fontsize=7,
+                            color=color)
+            if not pts:
+                continue
+            xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+            ax.plot(xs, ys, marker="o", ms=4, color=color, ls=READING_STYLE.get(reading, "-"),
+                    label=f"{title} ({sym})")
+            for v, y, ms, r in pts:
+                if len(ms) > 1:
+                    ax.plot([v, v], [min(ms), max(ms)], color=color, lw=3, alpha=0.35)
+                ax.annotate(f"{y:.3g}", (v, y), textcoords="offset points", xytext=(4, 4),
+                            fontsize=7, color=color)
+                meta["values"].setdefault(name, {})[r.path] = y
+            cmp_vc = compared_run(view, scene, VC) if method == VC else None
+            for v, y, _, r in pts:
+                if cmp_vc is not None and r.path == cmp_vc.path:
+                    ax.plot([v], [y], "o", ms=11, mfc="none", mec=color, mew=1.5)
+        vc_alpha = plan.config["figures"]["compare"].get(VC, {}).get(primary_of(VC)[0])
+        if mp is not None and mp.path in meta["values"].get(name, {}):
+            y = meta["values"][name][mp.path]
+            # claim 3: the compared VC run's ring must lie on this bar
+            at = float(vc_alpha) if vc_alpha is not None else float(mp.params[primary_of(MP)[0]])
+            ax.fill_between([at - 0.03, at + 0.03], [y / x] * 2, [y * x] * 2, color=color_of(MP),
+                            alpha=0.18, lw=0, label=f"claim 3: ×[{1 / x:.2g}, {x:g}] of {mp.label}")
+            ax.plot([float(mp.params[primary_of(MP)[0]])], [y], "o", ms=11, mfc="none",
+                    mec=color_of(MP), mew=1.5)
+        ax.set_xlabel("α (VC) or ν_t (MP); 0 = SSPH")
+        ax.set_ylabel(f"mean over t ≥ {w:g}·T ({unit})")
+        ax.set_title(f"{name}, {scene}", fontsize=9)
+        ax.legend(fontsize=7)
+    fig.suptitle("Claims 2–3: window means along the grid (ringed: the compared pair)")
+    save(fig, out, dpi, meta)
 
 
 def profiles(plan, etab, runs_tab, out, dpi=None):
@@ -159,11 +361,13 @@ def profiles(plan, etab, runs_tab, out, dpi=None):
     fig, axes = plt.subplots(1, 2, figsize=(7.6, 3.4))
     styles = ["-", "-", "--"]
     colors = ["#333333", "#d62728", "#ff7f0e"]
-    for ax, q in zip(axes, ("kinetic_energy", "enstrophy")):
+    for ax, q in zip(axes, ("kinetic_energy", "specific_enstrophy")):
         drawn = 0
         for run, ls, c in zip(runs, styles, colors):
             if run is not None and run.path in series:
-                _plot(ax, series[run.path], status.get(run.path), run.label, q, color=c, ls=ls)
+                df = _specific(series, status, run.path) if q == "specific_enstrophy" \
+                    else series[run.path]
+                _plot(ax, df, status.get(run.path), run.label, q, color=c, ls=ls)
                 drawn += 1
         if drawn:
             ax.set_xlabel("time (s)")
@@ -181,7 +385,7 @@ def cost(plan, runs_tab, out, dpi=None):
     rows = runs_tab[(runs_tab["group"] == "study") & runs_tab["status"].isin(
         ["completed", "diverged"])]
     phases = [c for c in runs_tab.columns if c.startswith("phase_") and c.endswith("_us")]
-    fig, ax = plt.subplots(figsize=(7.6, max(2.4, 0.28 * len(rows) + 1.2)))
+    fig, ax = plt.subplots(figsize=(9.0, max(2.4, 0.26 * len(rows) + 1.8)), layout="constrained")
     if not len(rows):
         _empty(ax, "no finished study runs")
     else:
@@ -198,7 +402,7 @@ def cost(plan, runs_tab, out, dpi=None):
         ax.set_yticks(y, labels)
         ax.invert_yaxis()
         ax.set_xlabel("µs per fluid-particle step (wall time, by phase)")
-        ax.legend(ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.18 - 0.6 / max(len(rows), 1)))
+        fig.legend(ncol=6, loc="outside lower center", fontsize=8)
     ax.set_title("Cost per fluid-particle step")
     save(fig, out, dpi)
 
@@ -237,7 +441,7 @@ def radius(plan, etab, runs_tab, out, dpi=None):
     save(fig, out, dpi)
 
 
-def make_all(plan, energy_csv, runs_csv, outs, style=None, dpi=None):
+def make_all(plan, energy_csv, runs_csv, outs, style=None, dpi=None, surface_csv=None):
     """Every matplotlib figure; outs: key -> path, keys from plan.figure_specs. Returns
     {key: what the figure reports drawing} (Figure 5: the members in each run's band)."""
     use_style(style)
@@ -252,6 +456,11 @@ def make_all(plan, energy_csv, runs_csv, outs, style=None, dpi=None):
         if spec.kind == "figure5":                   # the runs and their ensemble members
             members = etab[etab["group"].isin(["study", "members"])] if len(etab) else etab
             drawn[key] = figure5(plan, members, runs_tab, path, dpi)
+        elif spec.kind == "claims_tunnel":
+            surface = pd.read_csv(surface_csv) if surface_csv else pd.DataFrame(
+                columns=["path", "time", "roughness"])
+            claims_tunnel(plan, etab[etab["group"].isin(["study", "members"])] if len(etab)
+                          else etab, runs_tab, surface, path, dpi)
         elif spec.kind == "grid":
             grid(plan, study, runs_tab, spec.scene, spec.quantity, path, dpi)
         elif spec.kind == "profiles":

@@ -16,6 +16,7 @@ from .config_schema import CONFIG_SCHEMA
 
 SWEEPS = ("tradeoff", "extremes")       # accuracy against cost; stability: each small and full
 VARIANTS = ("small", "full")           # small: inside the default study; full: its own target
+_VC = "velocity_correction"   # the method whose runs come in readings of eq. 8
 GROUP_DIRS = {"study": "runs", "members": "runs", "identity": "checks/identity",
               "radius": "checks/radius", "coarse": "checks/coarse", "reference": "checks/reference",
               **{f"{s}_{v}": f"checks/{s}_{v}" for s in SWEEPS for v in VARIANTS}}
@@ -458,6 +459,41 @@ def load_run_scene(run, plan=None):
     return load_scene(run.scene, run.scene_overrides(), method=run.method)
 
 
+def vc_readings(plan):
+    """The readings of eq. 8 among the study's VC runs (a run that names none: the default),
+    the compared one first; [None] without VC runs (every claim is then judged once)."""
+    found = []
+    for r in plan.study():
+        reading = param_value(r, "reading") if r.method == _VC else None
+        if reading is not None and reading not in found:
+            found.append(reading)
+    if not found:
+        return [None]
+    compared = plan.config["figures"]["compare"].get(_VC, {}).get("reading", found[0])
+    return sorted(found, key=lambda x: (x != compared, found.index(x)))
+
+
+def with_reading(plan, reading):
+    """The plan whose compared VC run (figures.compare) is the one of this reading of eq. 8
+    (None: the plan as it is)."""
+    if reading is None:
+        return plan
+    cfg = copy.deepcopy(plan.config)
+    cfg["figures"]["compare"].setdefault(_VC, {})["reading"] = reading
+    return dataclasses.replace(plan, config=cfg)
+
+
+def panel_families(plan):
+    """[(method, plan view, title, reading)]: one panel per swept method, VC once per reading
+    of eq. 8 that the study ran (the claims are judged under each)."""
+    out = []
+    for method in swept_methods():
+        for reading in (vc_readings(plan) if method == _VC else [None]):
+            out.append((method, with_reading(plan, reading),
+                        label_of(method) + (f" ({reading})" if reading else ""), reading))
+    return out
+
+
 def compare_runs(plan, scene):
     """[none, then each swept method in registry order (MP, VC)] runs (None where absent) that
     Figures 4 and 5 compare."""
@@ -494,11 +530,16 @@ def grid_series(plan, scene, method, fixed=None):
     return out
 
 
+# the pyvista renders (sph.study.render) and the scene each draws (a figures key)
+RENDER_SCENE = {"figure1": "tunnel_scene", "figure4": "blocks_scene",
+                "surface_tunnel": "tunnel_scene", "surface_blocks": "blocks_scene"}
+
+
 @dataclass(frozen=True)
 class FigureSpec:
     """One matplotlib figure of the study: its key (rules, report), kind, file and scene."""
     key: str
-    kind: str                  # figure5 | grid | profiles | cost | radius
+    kind: str                  # figure5 | claims_tunnel | grid | profiles | cost | radius
     file: str                  # under results/<study>/figures/
     scene: str = None
     quantity: str = None       # grid figures: kinetic_energy | enstrophy
@@ -514,7 +555,8 @@ def figure_key(kind, scene=None, quantity=None):
 
 def figure_specs(plan):
     """Every matplotlib figure of the study: the one place their keys and files are made."""
-    specs = [FigureSpec(k, k, f"{k}.png") for k in ("figure5", "profiles", "cost", "radius")]
+    specs = [FigureSpec(k, k, f"{k}.png") for k in ("figure5", "claims_tunnel", "profiles",
+                                                      "cost", "radius")]
     for sc in plan.config["scenes"]:
         for quantity, short in GRID_QUANTITIES.items():
             specs.append(FigureSpec(figure_key("grid", sc["name"], quantity), "grid",

@@ -21,7 +21,8 @@ import numpy as np
 
 from .. import outputs
 from .collect import frame_list
-from .plan import compare_runs, grid_series, label_of, primary_of, swept_methods
+from .plan import (RENDER_SCENE, compared_run, grid_series, label_of, panel_families,
+                   primary_of)
 
 ENV = {"VTK_DEFAULT_OPENGL_WINDOW": "vtkEGLRenderWindow", "PYVISTA_OFF_SCREEN": "true"}
 
@@ -70,15 +71,15 @@ def probe(timeout=120):
 # --- which panels -----------------------------------------------------------------------------
 
 def figure1_panels(plan):
-    """One row per swept method (MP ν_t = 0 …, VC α = 0 …; 0 = none), tunnel scene."""
+    """One row per swept method, VC once per reading of eq. 8 (MP ν_t = 0 …, VC α = 0 …;
+    0 = none), tunnel scene."""
     cfg = plan.config
     scene = cfg["figures"]["tunnel_scene"]
     t = cfg["renders"]["figure1_time"]
     rows = []
-    for method in swept_methods():
+    for method, view, short, _ in panel_families(plan):
         key, sym = primary_of(method)
-        short = label_of(method)
-        series = grid_series(plan, scene, method)
+        series = grid_series(view, scene, method)
         row = [{"title": f"{short} {sym} = {v:g}" + (" (SSPH)" if r.method == "none"
                                                               else ""),
                 "run": r.path, "time": t, "when": "last frame" if t is None else f"t ≈ {t:g} s"}
@@ -90,22 +91,63 @@ def figure1_panels(plan):
                     if float(v) not in planned:
                         row.append({"title": f"{short} {sym} = {v:g}", "run": None,
                                     "time": t, "when": "",
-                                    "note": f"{short} not run in this build"})
+                                    "note": f"{label_of(method)} not run in this build"})
         rows.append(row)
     return rows
 
 
+def compared_panels(plan, scene):
+    """[(title, run or None, note)]: none, MP and VC under each reading of eq. 8 (the
+    compared runs, figures.compare)."""
+    out = [("SSPH (none)", plan.baseline(scene), "")]
+    for method, view, short, reading in panel_families(plan):
+        run = compared_run(view, scene, method)
+        title = run.label if run else short
+        if run and reading and reading not in title:
+            title += f" ({reading})"
+        out.append((title, run, "" if run else f"{label_of(method)} not run"))
+    return out
+
+
 def figure4_panels(plan):
-    """One row per compared run (none, MP, VC) at the configured times, blocks scene."""
+    """One row per compared run (none, MP, VC per reading) at the configured times, blocks."""
     cfg = plan.config
     scene = cfg["figures"]["blocks_scene"]
     rows = []
-    for run, method in zip(compare_runs(plan, scene), ["none"] + swept_methods()):
-        rows.append([{"title": run.label if run else label_of(method), "when": f"t ≈ {t:g} s",
+    for title, run, note in compared_panels(plan, scene):
+        rows.append([{"title": title, "when": f"t ≈ {t:g} s",
                       "run": run.path if run else None, "time": t,
-                      **({} if run else {"note": f"{label_of(method)} not run"})}
+                      **({"note": note} if note else {})}
                      for t in cfg["renders"]["figure4_times"]])
     return rows
+
+
+def surface_panels(plan, scene, t):
+    """One row per compared run (none, MP, VC per reading) at time t (None: the last frame):
+    the lit fluid surface with the solids, and beside it the particles coloured by vorticity
+    magnitude, the same camera and colour scale in every row."""
+    rows = []
+    for title, run, note in compared_panels(plan, scene):
+        when = "last frame" if t is None else f"t ≈ {t:g} s"
+        rows.append([{"title": f"{title}: surface", "run": run.path if run else None,
+                      "time": t, "when": when, "mode": "surface", **({"note": note} if note else {})},
+                     {"title": f"{title}: vorticity", "run": run.path if run else None,
+                      "time": t, "when": when, "mode": "vorticity",
+                      **({"note": note} if note else {})}])
+    return rows
+
+
+def panels_of(which, plan):
+    """The panel rows of a render (RENDERS)."""
+    cfg = plan.config
+    if which == "figure1":
+        return figure1_panels(plan)
+    if which == "figure4":
+        return figure4_panels(plan)
+    scene = cfg["figures"][RENDER_SCENE[which]]
+    t = cfg["renders"]["surface_tunnel_time" if which == "surface_tunnel"
+                       else "surface_blocks_time"]
+    return surface_panels(plan, scene, t)
 
 
 def resolve(rows, results):
@@ -136,6 +178,7 @@ def resolve(rows, results):
             p["fluid"] = str(fluid)
             p["solids"] = str(solids) if solids else None
             p["when"] = f"t = {p['frame_time']:.2f} s"
+            p["spacing"] = 2 * float(meta.get("config", {}).get("particle_radius", 0.0))
             if status == "diverged":
                 p["when"] += f" (run diverged at {meta.get('end_time_reached', math.nan):.2f} s)"
     return rows
@@ -164,7 +207,7 @@ def placeholder(out_png, title, reason):
     _save_fig(fig, out_png)
 
 
-def compose(rows, panel_dir, out_png, title, clim, cmap, window):
+def compose(rows, panel_dir, out_png, title, clim, cmap, window, bar_label="speed (m/s)"):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -196,7 +239,7 @@ def compose(rows, panel_dir, out_png, title, clim, cmap, window):
             ax.set_title(p["title"] + ("\n" + p["when"] if p.get("when") else ""), fontsize=font)
     sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(*clim))
     bar = fig.colorbar(sm, ax=axes, shrink=0.6)
-    bar.set_label("speed (m/s)", fontsize=font)
+    bar.set_label(bar_label, fontsize=font)
     bar.ax.tick_params(labelsize=0.9 * font)
     fig.suptitle(title, fontsize=1.25 * font)
     _save_fig(fig, out_png)
@@ -205,13 +248,19 @@ def compose(rows, panel_dir, out_png, title, clim, cmap, window):
 # --- the figure rules' entry point ---------------------------------------------------------------
 
 def render_figure(which, plan, results, out_png, out_json, theme=None):
-    """Render Figure 1 or 4 (which = 'figure1' | 'figure4') to out_png; status to out_json."""
+    """Render one of RENDERS (Figure 1 or 4 as particles, or a scene's surface and vorticity
+    figure) to out_png; status to out_json."""
     cfg = plan.config["renders"]
-    rows = " / ".join(label_of(m) for m in swept_methods())
+    fams = panel_families(plan)
+    rows = " / ".join(title for _, _, title, _ in fams)
     title = {"figure1": f"Figure 1: hemisphere tunnel, one row per method ({rows}, top to bottom)",
-             "figure4": f"Figure 4: falling blocks, none / {rows}"}[which]
+             "figure4": f"Figure 4: falling blocks, SSPH / {rows}",
+             "surface_tunnel": f"Hemisphere tunnel: fluid surface and vorticity, SSPH / {rows}",
+             "surface_blocks": f"Falling blocks: fluid surface and vorticity, SSPH / {rows}"}[which]
+    surfaces = which.startswith("surface_")
     t0 = time.perf_counter()
-    status = {"figure": which, "status": "placeholder", "reason": ""}
+    status = {"figure": which, "status": "placeholder", "reason": "",
+              "readings": [r for *_, r in fams if r is not None]}
 
     def give_up(reason):
         placeholder(out_png, title.split(":")[0], reason)
@@ -221,8 +270,7 @@ def render_figure(which, plan, results, out_png, out_json, theme=None):
 
     if not cfg["enabled"]:
         return give_up("renders.enabled is false in the config")
-    rows = figure1_panels(plan) if which == "figure1" else figure4_panels(plan)
-    rows = resolve(rows, results)
+    rows = resolve(panels_of(which, plan), results)
     with_frames = [p for row in rows for p in row if p.get("fluid")]
     if not with_frames:
         notes = sorted({p.get("note", "") for row in rows for p in row})
@@ -232,8 +280,10 @@ def render_figure(which, plan, results, out_png, out_json, theme=None):
         return give_up(reason)
     theme = _theme(theme)
     with tempfile.TemporaryDirectory(prefix="sph-render-") as tmp:
-        job = {"rows": rows, "window": cfg["window_size"], "point_size": cfg["point_size"],
-               "speed_max": cfg["speed_max"], "view": cfg["view"], "zoom": cfg["zoom"],
+        job = {"rows": rows, "window": cfg["surface_window_size" if surfaces else "window_size"],
+               "point_size": cfg["point_size"],
+               "zoom": cfg["surface_zoom" if surfaces else "zoom"],
+               "speed_max": cfg["speed_max"], "view": cfg["view"],
                "theme": theme}
         job_path = Path(tmp) / "job.json"
         job_path.write_text(json.dumps(job))
@@ -246,7 +296,10 @@ def render_figure(which, plan, results, out_png, out_json, theme=None):
         if proc.returncode != 0:
             return give_up("render failed: " + _describe_failure(proc.returncode, proc.stderr))
         done = json.loads((Path(tmp) / "done.json").read_text())
-        compose(rows, tmp, out_png, title, done["clim"], theme["cmap"], cfg["window_size"])
+        compose(rows, tmp, out_png, title, done["clim"],
+                theme["vorticity_cmap" if surfaces else "cmap"],
+                cfg["surface_window_size" if surfaces else "window_size"],
+                "vorticity |∇×v| (1/s), right column" if surfaces else "speed (m/s)")
     status.update(status="rendered", reason="", panels=len(with_frames),
                   missing=[p["title"] + ": " + p["note"] for row in rows for p in row
                            if p.get("note")],
@@ -257,7 +310,9 @@ def render_figure(which, plan, results, out_png, out_json, theme=None):
 
 def _theme(path):
     import yaml
-    theme = {"background": "white", "cmap": "viridis", "fluid_opacity": 1.0,
+    theme = {"background": "white", "cmap": "viridis", "vorticity_cmap": "magma",
+             "surface_color": [0.35, 0.6, 0.85], "surface_specular": 0.4, "surface_opacity": 0.6,
+             "surface_solid_color": [0.45, 0.45, 0.5], "fluid_opacity": 1.0,
              "solid_color": [0.55, 0.55, 0.58], "solid_opacity": 1.0, "solid_point_size": 2.0,
              "lighting": True, "show_walls": False, "outline_color": [0.2, 0.2, 0.2],
              "outline_width": 1.5}
@@ -275,6 +330,43 @@ def _speed(mesh):
         if name in mesh.point_data:
             return np.linalg.norm(np.asarray(mesh.point_data[name], dtype=float), axis=1)
     return np.zeros(mesh.n_points)
+
+
+def _colour_values(mesh, mode):
+    """What a panel's colour map spans: speed, or the vorticity magnitude; none for a
+    surface panel (one colour)."""
+    if mode == "surface":
+        return np.zeros(0)
+    if mode == "vorticity":
+        return np.asarray(mesh.point_data["vorticity"], dtype=float) \
+            if "vorticity" in mesh.point_data else np.zeros(mesh.n_points)
+    return _speed(mesh)
+
+
+def fluid_surface(points, spacing, cells_per_spacing=2, sigma=1.2, level=0.5):
+    """The fluid's free surface: particles binned to a grid of spacing/cells_per_spacing,
+    the volume fraction (1 in the bulk: one particle per spacing³) smoothed by a Gaussian of
+    sigma cells, and its isosurface at `level`; a lone droplet (peak < level) leaves none.
+    Returns a triangle mesh with normals, or None."""
+    import pyvista as pv
+    if len(points) == 0 or spacing <= 0:
+        return None
+    h = spacing / cells_per_spacing
+    pad = 4 * h
+    lo = points.min(axis=0) - pad
+    dims = np.ceil((points.max(axis=0) + pad - lo) / h).astype(int) + 1
+    ijk = np.floor((points - lo) / h).astype(np.int64)
+    flat = ijk[:, 0] + dims[0] * (ijk[:, 1] + dims[1] * ijk[:, 2])       # x fastest (VTK order)
+    count = np.bincount(flat, minlength=int(np.prod(dims))).astype(np.float32)
+    grid = pv.ImageData(dimensions=tuple(int(d) for d in dims), spacing=(h, h, h),
+                        origin=tuple(lo))
+    grid.point_data["fraction"] = count * float(cells_per_spacing ** 3)
+    smooth = grid.gaussian_smooth(radius_factor=2.5, std_dev=sigma, scalars="fraction")
+    surf = smooth.contour([level], scalars="fraction")
+    if surf.n_points == 0:
+        return None
+    return surf.compute_normals(auto_orient_normals=False, consistent_normals=True,
+                                split_vertices=False)
 
 
 def _worker(job_path, out_dir):
@@ -309,7 +401,7 @@ def _worker(job_path, out_dir):
         for pts in frame:
             if len(pts):
                 lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
-        speeds.append(_speed(fluid))
+        speeds.append(_colour_values(fluid, p.get("mode")))
     walled = any(w for _, _, w in meshes.values())
     if walled and np.isfinite(top):
         # a tall tank (the blocks' lid at 12 m) is cut above what moves in it: the walls'
@@ -333,14 +425,28 @@ def _worker(job_path, out_dir):
         fluid.point_data["speed"] = _speed(fluid)
         pl.clear_actors()
         pl.set_background(theme["background"])
-        if fluid.n_points:
-            pl.add_mesh(fluid, scalars="speed", clim=clim, cmap=theme["cmap"],
+        mode = p.get("mode")
+        if fluid.n_points and mode == "surface":
+            surf = fluid_surface(np.asarray(fluid.points, dtype=float), p.get("spacing", 0.0))
+            if surf is not None:       # see-through, so that the solids inside show
+                pl.add_mesh(surf, color=theme["surface_color"], smooth_shading=True,
+                            specular=theme["surface_specular"], specular_power=20,
+                            opacity=theme["surface_opacity"], show_scalar_bar=False)
+        elif fluid.n_points:
+            scalars = "vorticity" if mode == "vorticity" else "speed"
+            if scalars not in fluid.point_data:
+                fluid.point_data[scalars] = _colour_values(fluid, mode)
+            pl.add_mesh(fluid, scalars=scalars, clim=clim,
+                        cmap=theme["vorticity_cmap" if mode == "vorticity" else "cmap"],
                         render_points_as_spheres=True, point_size=job["point_size"],
                         opacity=theme["fluid_opacity"], show_scalar_bar=False,
                         lighting=theme["lighting"])
         if solids is not None and solids.n_points:
             surface = solids.n_cells > 0 and solids.n_cells != solids.n_verts
-            pl.add_mesh(solids, color=theme["solid_color"], opacity=theme["solid_opacity"],
+            pl.add_mesh(solids, color=theme["surface_solid_color" if mode in ("surface",
+                                                                              "vorticity")
+                                            else "solid_color"],
+                        opacity=theme["solid_opacity"],
                         render_points_as_spheres=not surface,
                         point_size=theme["solid_point_size"],
                         style="surface" if surface else "points", show_scalar_bar=False)

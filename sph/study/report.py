@@ -15,26 +15,73 @@ from .plan import (entry_id, figure_key, figure_specs, grid_series, label_of, pr
 
 CAPTIONS = {
     "figure1": "Figure 1 equivalent: the hemisphere tunnel at one time; one row per method "
-               "along its parameter, from 0 (SSPH) up the study's grid. Fluid particles as "
-               "see-through spheres coloured by speed, the hemisphere's boundary particles red, "
-               "the channel's edges drawn.",
-    "figure4": "Figure 4 equivalent: the falling blocks for none / MP / VC (the compared "
-               "parameters) at three times; the blocks red, the tank's edges drawn up to the "
-               "highest fluid (the lid at 12 m is cut).",
+               "(VC once per reading of eq. 8) along its parameter, from 0 (SSPH) up the "
+               "study's grid. Fluid particles as see-through spheres coloured by speed, the "
+               "hemisphere's boundary particles red, the channel's edges drawn.",
+    "figure4": "Figure 4 equivalent: the falling blocks for SSPH, MP and VC under each reading "
+               "(the compared parameters) at three times; the blocks red, the tank's edges "
+               "drawn up to the highest fluid (the lid at 12 m is cut).",
+    "surface_tunnel": "The hemisphere tunnel as a graphics reader sees it: left, the fluid's "
+                      "surface (an isosurface of the particles' volume fraction, smoothed over "
+                      "about one particle spacing, so lone droplets do not show) with the "
+                      "hemisphere; right, the same view with the particles coloured by their "
+                      "vorticity magnitude |∇×v|, where the methods differ. One row per "
+                      "compared run, the same camera and colour scale in every row.",
+    "surface_blocks": "The falling blocks at one time, drawn as for the tunnel: left the fluid "
+                      "surface with the blocks, right the particles coloured by |∇×v|; one row "
+                      "per compared run, the same camera and colour scale.",
     "figure5": "Figure 5 equivalent: the fluid's kinetic energy over time in the falling-blocks "
-               "scene, none vs MP vs VC at the compared parameters (the pair the paper calls "
-               "equally violent). The line is the run as built (seed 0, the unperturbed "
-               "lattice); the shaded band spans its ensemble members that completed (seeds "
-               "1 and up, min to max at each time). × marks the last row of a diverged run.",
+               "scene, SSPH vs MP vs VC at the compared parameters (the pair the paper calls "
+               "equally violent), one panel per reading of eq. 8 for VC. The line "
+               "is the run as built (seed 0, the unperturbed lattice); the shaded band spans "
+               "its ensemble members that completed (seeds 1 and up, min to max at each time). "
+               "Claim 4 reads the dotted lines (each run's time mean) and the yellow window "
+               "(where VC's maximum must fall); claim 5 the grey late window and the thick "
+               "segments (each run's mean over it). × marks the last row of a diverged run.",
+    "claims_tunnel": "Claims 2 and 3 as they are judged: each run's mean over the window "
+                     "t ≥ window_start·T of the specific enstrophy ½⟨|∇×v|²⟩ (1/s²) and of the "
+                     "free surface's roughness (cm), against α (VC, once per reading) and ν_t "
+                     "(MP), 0 being SSPH; each point is labelled with the number the claims "
+                     "table quotes. Whiskers span the ensemble members; the ringed points are "
+                     "the compared pair, and the blue bar at the compared VC run's α is claim "
+                     "3's range around the MP run's value; × on the axis: a run that did not "
+                     "complete (no window mean).",
     "grid_kinetic_energy": "Kinetic energy over time along each method's parameter (0 = the "
-                           "none run).",
-    "grid_enstrophy": "Enstrophy Σ ½ m |∇×v|² over time along each method's parameter.",
+                           "none run), VC once per reading.",
+    "grid_kinetic_energy_relative": "The tunnel's kinetic energy is the mean flow's (the "
+                                    "inflow carries it), "
+                                    "alike in every run: drawn here is each run's difference "
+                                    "from SSPH's at the same time, in MJ.",
+    "grid_enstrophy": "Specific enstrophy ½⟨|∇×v|²⟩ (1/s², the quantity claims 2–3 average) "
+                      "over time along each method's parameter, VC once per reading; on the "
+                      "tunnel the grey span is the claims' window.",
     "profiles": "VC's two readings of eq. 10 (docs/methods.md §3, ambiguity A) at the same α: "
                 "free vortex (default) and literal.",
     "cost": "Wall time per fluid-particle step, split by the engine's phases (measured on "
             "shared cores; noisy at the few-percent level).",
     "radius": "Claim 7: SSPH's loss of rigid-rotation kinetic energy at several particle radii.",
 }
+
+# short names of what a claim points to (figure keys and report sections) for the links
+TITLES = {"figure1": "Figure 1", "figure4": "Figure 4", "figure5": "Figure 5",
+          "claims_tunnel": "claims 2–3 figure", "surface_tunnel": "tunnel surface",
+          "surface_blocks": "blocks surface", "cost": "cost figure", "radius": "radius figure",
+          "profiles": "VC profiles", "checks": "checks table"}
+SECTIONS = {"checks"}     # keys that are report sections, not figures
+
+
+def anchor_of(key):
+    """The report's anchor of a figure key or a section."""
+    return key if key in SECTIONS else f"fig-{key}"
+
+
+def title_of(key):
+    if key in TITLES:
+        return TITLES[key]
+    if key.startswith("grid_"):
+        _, quantity, scene = key.split("_", 2)
+        return f"{quantity} along the grid ({scene})"
+    return key
 
 
 def data_uri(path):
@@ -184,9 +231,12 @@ def figure1_caption(plan):
     return CAPTIONS["figure1"] + (" Rows: " + "; ".join(rows) + "." if rows else "")
 
 
-def _caption(spec, key):
+def _caption(spec, key, plan):
     if spec is not None and spec.kind == "grid":
-        return CAPTIONS[f"grid_{spec.quantity}"]
+        relative = spec.quantity == "kinetic_energy" and \
+            spec.scene == plan.config["figures"]["tunnel_scene"]
+        return CAPTIONS[f"grid_{spec.quantity}"] + \
+            (" " + CAPTIONS["grid_kinetic_energy_relative"] if relative else "")
     return CAPTIONS.get(key, "")
 
 
@@ -197,8 +247,26 @@ def _group_status(runs, group, cols):
                                                              cols)
 
 
+def contents(sweeps):
+    """[(anchor, title)] of the report's sections, in order."""
+    out = [("claims", "The paper's claims"), ("figure1", "Figure 1: turbulence along α and ν_t"),
+           ("figure4", "Figures 4 and 5: falling blocks"), ("grid", "Energy along the grid"),
+           ("profiles", "VC profile comparison"), ("cost", "Cost")]
+    out += [(sw["id"], sw["title"]) for sw in sweeps]
+    return out + [("runs", "Runs"), ("checks", "Checks (claims 1 and 7)"),
+                  ("provenance", "Provenance")]
+
+
+def framed_runs(runs, results):
+    """The run paths whose folder holds a ParaView collection of frames."""
+    if results is None:
+        return set()
+    return {p for p in runs["path"].dropna()
+            if (Path(results) / p / "frames" / "frames.pvd").is_file()}
+
+
 def build_context(plan, tables, figures, renders, claims_json, config_text, readings_json=None,
-                  sweeps=()):
+                  sweeps=(), results=None):
     runs = pd.read_csv(tables["runs"])
     claims = json.loads(Path(claims_json).read_text())
     specs = {s.key: s for s in figure_specs(plan)}
@@ -206,9 +274,8 @@ def build_context(plan, tables, figures, renders, claims_json, config_text, read
     status_cols = ["scene", "label", "status", "reason", "steps", "end_time_reached",
                    "n_fluid_final", "loop_seconds", "path"]
     cost_cols = ["scene", "label", "status", "steps", "n_fluid_mean", "loop_seconds",
-                 "ms_per_step", "fluid_particle_steps_per_second", "us_per_particle_step",
-                 "mean_density_iterations", "mean_divergence_iterations", "mean_neighbors"] + \
-        [c for c in runs.columns if c.startswith("phase_")]
+                 "ms_per_step", "us_per_particle_step", "mean_density_iterations",
+                 "mean_divergence_iterations", "mean_neighbors"]
     checks = runs[runs["group"].isin(["identity", "radius"])]
     commits = sorted({c for c in runs.get("git_commit", pd.Series(dtype=str)).dropna()})
     rend = {k: json.loads(Path(v).read_text()) for k, v in renders.items()}
@@ -222,8 +289,13 @@ def build_context(plan, tables, figures, renders, claims_json, config_text, read
         "readings_text": readings_text(json.loads(Path(readings_json).read_text())
                                        if readings_json else []),
         "figures": {k: {"src": data_uri(v), "caption": figure1_caption(plan) if k == "figure1"
-                        else _caption(specs.get(k), k)} for k, v in figures.items()},
+                        else _caption(specs.get(k), k, plan)} for k, v in figures.items()},
         "figure_key": figure_key,
+        "anchor_of": anchor_of,
+        "title_of": title_of,
+        "contents": contents(sweeps),
+        "framed": framed_runs(runs, results),
+        "study": plan.config["study"],
         "renders": rend,
         "status": _records(study, status_cols),
         "cost": _records(study[study["status"].isin(["completed", "diverged"])], cost_cols),
@@ -266,10 +338,12 @@ def sweep_sections(plan, variant, tables, figures, readings_json=None):
 
 
 def write_report(plan, template, tables, figures, renders, claims_json, out, readings_json=None,
-                 sweeps=()):
+                 sweeps=(), results=None):
+    """The report; results: the study's results folder, where its links point (the report
+    lies in results/report/)."""
     config_text = yaml.safe_dump(plan.config, sort_keys=False, allow_unicode=True)
     ctx = build_context(plan, tables, figures, renders, claims_json, config_text, readings_json,
-                        sweeps)
+                        sweeps, results)
     html = _environment(template).get_template(Path(template).name).render(**ctx)
     outputs.atomic_write_text(out, html)
     return ctx

@@ -11,7 +11,7 @@ from sph.outputs import engine_hash  # noqa: E402
 from sph.schema import ConfigError  # noqa: E402
 from sph.scenes.loader import SCENES_DIR  # noqa: E402
 from sph.study.jobs import run_document  # noqa: E402
-from sph.study.plan import (REPORT_GROUPS, SWEEPS, VARIANTS, entry_id, figure_specs,  # noqa: E402
+from sph.study.plan import (RENDER_SCENE, REPORT_GROUPS, SWEEPS, VARIANTS, entry_id, figure_specs,  # noqa: E402
                             load_run_scene, study_results, validate_config)
 from sph.study.resources import estimate  # noqa: E402
 
@@ -75,14 +75,14 @@ def figure_outputs():
     return {s.key: f"{RESULTS}/figures/{s.file}" for s in figure_specs(PLAN)}
 
 
-RENDERS = ["figure1", "figure4"]
+RENDERS = list(RENDER_SCENE)
 # the tables, figures and report rerun when the study code that makes them changes
 # (the simulations do not: they depend on the engine, the scene and the run's parameters)
 STUDY_CODE = sorted(str(p) for p in (REPO / "sph" / "study").glob("*.py"))
 
 
 def render_inputs(wildcards, name="run.json"):
-    scene = config["figures"]["tunnel_scene" if wildcards.fig == "figure1" else "blocks_scene"]
+    scene = config["figures"][RENDER_SCENE[wildcards.fig]]
     return run_files(PLAN.study(scene), name)
 
 

@@ -55,6 +55,7 @@ rule plots:
     input:
         energy=rules.collect.output.energy,
         runs=rules.collect.output.runs,
+        surface=rules.collect.output.surface,  # claims 2-3's roughness
         style=str(REPORTS / "sph.mplstyle"),
         code=STUDY_CODE,
     output:

@@ -1,4 +1,4 @@
-"""Snakemake script of rule render: Figure 1 or 4, or a placeholder (sph.study.render)."""
+"""Snakemake script of rule render: Figure 1 or 4, a surface figure, or a placeholder (sph.study.render)."""
 from sph.study import script_setup
 from sph.study.plan import study_results
 from sph.study.render import render_figure
