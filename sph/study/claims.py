@@ -22,8 +22,8 @@ import numpy as np
 import pandas as pd
 
 from ..schema import ConfigError
-from .plan import (compared_run, fmt_value, grid_series, label_of, load_run_scene, param_value,
-                   primary_of, swept_methods, vc_readings, with_reading)
+from .plan import (compared_run, fmt_value, grid_series, label_of, load_run_scene, primary_of,
+                   swept_methods, vc_readings, with_reading)
 
 # the paper's claims 3-6 are about these two methods (registry names)
 MP, VC = "micropolar", "velocity_correction"

@@ -14,9 +14,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from .. import outputs  # noqa: E402
-from .plan import (color_of, compare_runs, compared_run, figure_specs, grid_series,  # noqa: E402
-                   label_of, panel_families, primary_of, swept_methods, vc_readings,
-                   with_reading)
+from .plan import (color_of, compared_run, figure_specs, grid_series, label_of,  # noqa: E402
+                   panel_families, primary_of, vc_readings, with_reading)
 
 VC, MP = "velocity_correction", "micropolar"
 READING_STYLE = {"restore": "-", "increment": "--", None: "-"}

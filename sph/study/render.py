@@ -283,7 +283,8 @@ def render_figure(which, plan, results, out_png, out_json, theme=None):
         job = {"rows": rows, "window": cfg["surface_window_size" if surfaces else "window_size"],
                "point_size": cfg["point_size"],
                "zoom": cfg["surface_zoom" if surfaces else "zoom"],
-               "speed_max": cfg["speed_max"], "view": cfg["view"],
+               # the surface figures' colour map is |∇×v|: speed_max is not its top
+               "speed_max": None if surfaces else cfg["speed_max"], "view": cfg["view"],
                "theme": theme}
         job_path = Path(tmp) / "job.json"
         job_path.write_text(json.dumps(job))
@@ -310,7 +311,7 @@ def render_figure(which, plan, results, out_png, out_json, theme=None):
 
 def _theme(path):
     import yaml
-    theme = {"background": "white", "cmap": "viridis", "vorticity_cmap": "magma",
+    theme = {"background": "white", "cmap": "viridis", "vorticity_cmap": "YlOrRd",
              "surface_color": [0.35, 0.6, 0.85], "surface_specular": 0.4, "surface_opacity": 0.6,
              "surface_solid_color": [0.45, 0.45, 0.5], "fluid_opacity": 1.0,
              "solid_color": [0.55, 0.55, 0.58], "solid_opacity": 1.0, "solid_point_size": 2.0,
@@ -355,7 +356,7 @@ def fluid_surface(points, spacing, cells_per_spacing=2, sigma=1.2, level=0.5):
     pad = 4 * h
     lo = points.min(axis=0) - pad
     dims = np.ceil((points.max(axis=0) + pad - lo) / h).astype(int) + 1
-    ijk = np.floor((points - lo) / h).astype(np.int64)
+    ijk = np.rint((points - lo) / h).astype(np.int64)                   # the nearest node
     flat = ijk[:, 0] + dims[0] * (ijk[:, 1] + dims[1] * ijk[:, 2])       # x fastest (VTK order)
     count = np.bincount(flat, minlength=int(np.prod(dims))).astype(np.float32)
     grid = pv.ImageData(dimensions=tuple(int(d) for d in dims), spacing=(h, h, h),
