@@ -23,8 +23,13 @@ max(−r_i, 0), r_i = (1 − ρ*_i/ρ0) − (A κ)_i the Jacobi residual before 
 stopped when it is ≤ the tolerance (ours: `density_tolerance`, a fraction; the reference:
 `maxError` in percent of ρ0); the divergence solve likewise per Δt (ours:
 `divergence_tolerance`/Δt; the reference: `maxErrorV`/h in percent). Both means run over every
-fluid particle; both clamp the divergence source at ≥ 0 and give a particle with fewer than 20
-neighbours (fluid and wall) a zero source (ours: `divergence_source`).
+fluid particle. The divergence solves differ in two details (SPlisHSPlasH 2.16,
+TimeStepDFSPH.cpp). Ours clamps the source Dρ/Dt at ≥ 0 (unless tension is allowed) and gives a
+particle with fewer than 20 neighbours (fluid and wall) a zero source, in every iteration
+(`divergence_source`). The reference clamps only the copy that decides the warm start (a
+particle not compressing starts at κ = 0); its iterations use the unclamped source, and a
+particle with fewer than 20 neighbours still has its κ updated, only its residual is left out
+of the error mean. Both clamp κ at ≥ 0 after each update.
 
 Writes OUT/reference.csv (one row per run) and OUT/reference.md (every repeat, the medians,
 the ratios), OUT = benchmarks/results by default; the runs' directories under
@@ -49,6 +54,10 @@ import dam_break as ours  # noqa: E402  (the same child runner and our own measu
 from sph.outputs import atomic_write_text, results_header  # noqa: E402
 from sph.scenes.loader import load_scene  # noqa: E402
 from sph.scenes.schema import SOLVER  # noqa: E402
+
+# SPlisHSPlasH's fluid particle volume, 0.8 (2r)³: its blocks start 20 % under-dense
+REFERENCE_VOLUME_FACTOR = 0.8
+WARM_UP_SECONDS = 0.01   # simulated s of the reference's warm-up run (its wall sampling)
 
 REFERENCE_TIMERS = ("neighborhood_search", "precomputeValues", "pressureSolve", "divergenceSolve",
                     "computeNonPressureForces", "computeDFSPHFactor")
@@ -101,6 +110,11 @@ f 5 1 3
 def reference_scene(scale, box_obj, end_time=None):
     """The reference's scene JSON for our dam_break table at `scale` (same settings)."""
     sc = load_scene("dam_break", [("scale", scale)] + ([("end_time", end_time)] if end_time else []))
+    if sc["fluid_volume_factor"] != REFERENCE_VOLUME_FACTOR:
+        # the reference's particles hold 0.8 d³: a start at another volume is another scene
+        raise SystemExit(f"reference.py: scale {scale!r} has fluid_volume_factor "
+                         f"{sc['fluid_volume_factor']:g}; the reference fills its blocks at "
+                         f"{REFERENCE_VOLUME_FACTOR:g} (use a benchmark scale)")
     walls = [b for b in sc["boundaries"] if b["type"] == "box_walls"]
     blocks = [b for b in sc["fluid_blocks"] if b["type"] == "box"]
     if len(walls) != 1 or len(sc["boundaries"]) != 1 or len(blocks) != 1 or len(sc["fluid_blocks"]) != 1:
@@ -332,8 +346,13 @@ def main(argv=None):
         scene, table = reference_scene(s, box_obj.resolve(), a.end_time)
         scenes[s] = (runs_dir / f"scene_{s}.json", table["end_time"])
         atomic_write_text(scenes[s][0], json.dumps(scene, indent=2))
-        # the reference samples its walls once per radius (cached): keep that out of the timings
-        run_reference(binary, scenes[s][0], max(threads), runs_dir / f"warmup_{s}", 0.01)
+        # the reference samples its walls once per radius (cached): keep that out of the
+        # timings. The scene's stopAt overrides --stopAt (SimulatorBase reads the scene after
+        # the command line), so the warm-up's short end time goes into a scene of its own.
+        warm, _ = reference_scene(s, box_obj.resolve(), WARM_UP_SECONDS)
+        warm_json = runs_dir / f"scene_{s}_warmup.json"
+        atomic_write_text(warm_json, json.dumps(warm, indent=2))
+        run_reference(binary, warm_json, max(threads), runs_dir / f"warmup_{s}", WARM_UP_SECONDS)
 
     rows = []
     for s in scales:
