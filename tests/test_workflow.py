@@ -47,7 +47,7 @@ def test_report_is_self_contained_and_shows_figures(study):
     assert 'href="#claims"' in html and 'href="#provenance"' in html     # the contents
     for claim in range(1, 8):
         assert re.search(rf'<td><a href="#claim-{claim}">{claim}</a></td>', html)
-    for word in ("Figure 1", "Figure 4", "Figure 5", "Cost", "VC profile", "Provenance",
+    for word in ("Figure 1", "Figure 4", "Figure 5", "Cost", "VC profile", "Provenance", "ParaView",
                  "missing_methods", "numba"):
         assert word in html
 
