@@ -65,6 +65,19 @@ def taylor_green_velocity(x, amplitude, period, viscosity=0.0, time=0.0):
     return u
 
 
+def taylor_green_3d_velocity(x, amplitude, period):
+    """The 3-D Taylor–Green vortex of Brachet et al. (1983) at x (n×3, m/s), k = 2π/L:
+    U (sin kx cos ky cos kz, −cos kx sin ky cos kz, 0). Divergence-free; its mean energy
+    per unit mass is U²/8. Not a steady solution: at Re = UL/(2πν) = 1600 it becomes
+    turbulent, its dissipation rate peaking near t ≈ 9 L/(2πU)."""
+    k = 2 * math.pi / period
+    c = np.cos(k * x[:, 2])
+    u = np.zeros((len(x), 3))
+    u[:, 0] = amplitude * np.sin(k * x[:, 0]) * np.cos(k * x[:, 1]) * c
+    u[:, 1] = -amplitude * np.cos(k * x[:, 0]) * np.sin(k * x[:, 1]) * c
+    return u
+
+
 def initial_velocity(scene, x, v):
     iv = scene["initial_velocity"]
     if iv["type"] == "rigid_rotation":
