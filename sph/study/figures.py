@@ -14,8 +14,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from .. import outputs  # noqa: E402
-from .plan import (color_of, compared_run, figure_specs, grid_series, label_of,  # noqa: E402
-                   panel_families, primary_of, vc_readings, with_reading)
+from .plan import (color_of, compared_run, figure_key, figure_specs, grid_series,  # noqa: E402
+                   label_of, panel_families, primary_of, vc_readings, with_reading)
 
 VC, MP = "velocity_correction", "micropolar"
 READING_STYLE = {"restore": "-", "increment": "--", None: "-"}
@@ -116,9 +116,9 @@ def read_meta(path):
     return json.loads(text) if text else {}
 
 
-def claim_window(plan, runs_tab, run):
-    """(start, end) s of claims 2–3's window of a run: t ≥ window_start · its end time."""
-    row = _status(runs_tab).get(run.path) if run is not None else None
+def claim_window(plan, row):
+    """(start, end) s of claims 2–3's window of a run (row: its runs.csv row): t ≥
+    window_start · its end time."""
     if not row:
         return None
     end = float(row.get("end_time") or math.nan)
@@ -132,7 +132,7 @@ def _specific(series, status, path):
     return df.assign(specific_enstrophy=specific_enstrophy(df, status[path]))
 
 
-def _relative_to(series, path, base_path, quantity, scale=1e-6):
+def _difference_from(series, path, base_path, quantity, scale=1e-6):
     """A run's rows with column `relative` = (q − q_none)·scale at the none run's times."""
     df, base = series[path], series[base_path]
     ref = np.interp(df["time"], base["time"], base[quantity], right=np.nan)
@@ -144,6 +144,7 @@ def figure5(plan, etab, runs_tab, out, dpi=None):
     panel per reading of eq. 8, each run with its ensemble's min–max band (etab: the runs'
     and their members' rows); claim 4's peak window and time means, claim 5's late window
     and late means drawn. Returns {run label: members in its band (0 or 1: no band)}."""
+    from .claims import _late
     scene = plan.config["figures"]["blocks_scene"]
     c = plan.config["claims"]
     series, status = _runs(etab), _status(runs_tab)
@@ -170,13 +171,11 @@ def figure5(plan, etab, runs_tab, out, dpi=None):
             drawn[run.label], here = n, here + 1
             meta["runs"].append(run.path)
             if (status.get(run.path) or {}).get("status") == "completed":
-                t, e = df["time"].to_numpy(), df["kinetic_energy"].to_numpy()
-                mean = float(np.mean(e))                   # claim 4: the time mean
+                mean = float(np.mean(df["kinetic_energy"]))   # claim 4: the time mean
                 ax.axhline(mean, color=line.get_color(), ls=":", lw=1.0)
-                start = t[-1] * (1 - c["late_fraction"])   # claim 5: the late mean
-                late = float(np.mean(e[t >= start - 1e-12]))
-                ax.plot([start, t[-1]], [late, late], color=line.get_color(), lw=4, alpha=0.6,
-                        solid_capstyle="butt")
+                start, late, _ = _late(df, c["late_fraction"])  # claim 5's late mean
+                ax.plot([start, float(df["time"].iloc[-1])], [late, late],
+                        color=line.get_color(), lw=4, alpha=0.6, solid_capstyle="butt")
                 means[run.path] = {"time_mean": mean, "late_mean": late}
         if not here:
             _empty(ax, f"no finished runs of {scene}")
@@ -217,7 +216,7 @@ def grid(plan, etab, runs_tab, scene, quantity, out, dpi=None):
     fig, axes = plt.subplots(1, len(fams), figsize=(3.6 * max(len(fams), 1), 3.4), sharey=True,
                              squeeze=False)
     axes = axes[0]
-    meta = {"figure": figure_key_of(scene, quantity), "scene": scene, "quantity": column,
+    meta = {"figure": figure_key("grid", scene, quantity), "scene": scene, "quantity": column,
             "unit": unit, "readings": [r for *_, r in fams if r is not None], "runs": [],
             "relative_to_none": relative}
     for ax, (method, view, title, reading) in zip(axes, fams):
@@ -230,7 +229,7 @@ def grid(plan, etab, runs_tab, scene, quantity, out, dpi=None):
             if relative:
                 if base is None or base.path not in series:
                     continue
-                df, col = _relative_to(series, r.path, base.path, quantity), "relative"
+                df, col = _difference_from(series, r.path, base.path, quantity), "relative"
             elif column == "specific_enstrophy":
                 df, col = _specific(series, status, r.path), column
             else:
@@ -247,7 +246,7 @@ def grid(plan, etab, runs_tab, scene, quantity, out, dpi=None):
                 ax.legend()
             continue
         if quantity == "enstrophy" and tunnel:
-            window = claim_window(plan, runs_tab, pts[0][1])
+            window = claim_window(plan, status.get(pts[0][1].path))
             if window:
                 ax.axvspan(*window, color="0.6", alpha=0.15, lw=0, label="claims 2–3 window")
                 meta["window"] = list(window)
@@ -257,11 +256,6 @@ def grid(plan, etab, runs_tab, scene, quantity, out, dpi=None):
     _clip(*axes, shared=True)
     axes[0].set_ylabel(f"{name} ({unit})")
     save(fig, out, dpi, meta)
-
-
-def figure_key_of(scene, quantity):
-    from .plan import figure_key
-    return figure_key("grid", scene, quantity)
 
 
 def _window_values(data, plan, run, w):
@@ -294,12 +288,19 @@ def claims_tunnel(plan, etab, runs_tab, surface, out, dpi=None):
             "window_start": w, "similar_ratio": x,
             "quantities": [{"name": n, "unit": u} for n, u, _, _ in measures], "values": {}}
     mp = compared_run(plan, scene, MP)
+    cache = {}          # run path -> its window means and its members' (one read per run)
+
+    def window(run):
+        if run.path not in cache:
+            cache[run.path] = _window_values(data, plan, run, w)
+        return cache[run.path]
+
     for ax, (name, unit, k, scale) in zip(axes, measures):
         for method, view, title, reading in fams:
             key, sym = primary_of(method)
             pts, lost = [], []
             for v, r in grid_series(view, scene, method):
-                own, members = _window_values(data, plan, r, w)
+                own, members = window(r)
                 pts.append((v, scale * own[k], [scale * m[k] for m in members
                                                 if math.isfinite(m[k])], r))
                 if data.status(r) != "completed":

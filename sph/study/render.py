@@ -126,15 +126,11 @@ def surface_panels(plan, scene, t):
     """One row per compared run (none, MP, VC per reading) at time t (None: the last frame):
     the lit fluid surface with the solids, and beside it the particles coloured by vorticity
     magnitude, the same camera and colour scale in every row."""
-    rows = []
-    for title, run, note in compared_panels(plan, scene):
-        when = "last frame" if t is None else f"t ≈ {t:g} s"
-        rows.append([{"title": f"{title}: surface", "run": run.path if run else None,
-                      "time": t, "when": when, "mode": "surface", **({"note": note} if note else {})},
-                     {"title": f"{title}: vorticity", "run": run.path if run else None,
-                      "time": t, "when": when, "mode": "vorticity",
-                      **({"note": note} if note else {})}])
-    return rows
+    when = "last frame" if t is None else f"t ≈ {t:g} s"
+    return [[{"title": f"{title}: {mode}", "run": run.path if run else None, "time": t,
+              "when": when, "mode": mode, **({"note": note} if note else {})}
+             for mode in ("surface", "vorticity")]
+            for title, run, note in compared_panels(plan, scene)]
 
 
 def panels_of(which, plan):
