@@ -13,14 +13,15 @@ from .scenes import build_scene
 from .scenes.build import WALL_GAP
 from .scenes.emitter import Emitter, kinematic_inflow
 from .solvers import dfsph
+from .solvers.shifting import apply_shift, shifting_displacement
 from .solvers.forces import (add_viscosity, advance_position, advance_velocity, particle_volumes,
                              predicted_speed_squared, serial_max, set_gravity, speed_squared)
 
 # The phases of one step, in order (each timed under its name; docs/methods.md §1), and the
 # output-time diagnostics, timed outside the step.
 PHASES = ["neighbors", "density", "factors", "divergence_solve", "gravity", "turbulence",
-          "viscosity", "time_step", "predict_velocity", "density_solve", "integration",
-          "diagnostics"]
+          "viscosity", "time_step", "predict_velocity", "density_solve", "shifting",
+          "integration", "diagnostics"]
 MAX_CELLS = 64_000_000
 
 
@@ -73,6 +74,8 @@ class Simulation:
         rb = scene["removal_box"]
         self.removal = (np.array(rb["min"]), np.array(rb["max"])) if rb["enabled"] else None
         self.model = turbulence.create(scene["turbulence"], self.st.capacity)
+        # particle shifting's displacements (scratch, only where the scene asks for it)
+        self.shift = np.zeros((self.st.capacity, 3)) if scene["solver"]["shifting"] else None
         self.falling = FallingSolids(scene["boundaries"], self.st.body, self.st.xb,
                                      self.st.spacing, self.st.gravity, 2 * WALL_GAP)
         self.grid = None
@@ -80,7 +83,8 @@ class Simulation:
         self.cells_f = CellList(self.st.capacity)
         self.cells_b = CellList(len(self.st.xb))
         self.step_count = 0
-        self.timers = OrderedDict((p, 0.0) for p in PHASES)
+        self.timers = OrderedDict((p, 0.0) for p in PHASES
+                                  if p != "shifting" or self.shift is not None)
         self.phase_list = self.phases()
         self.last = {"density_iterations": 0, "divergence_iterations": 0,
                      "density_error_avg": 0.0, "density_error_max": 0.0}
@@ -259,11 +263,26 @@ class Simulation:
         guards.check_time_step(dt, vmax, sc["min_time_step"])
         return dt
 
+    def shift_particles(self):
+        """δr of every fluid particle from the step's lists (solver.shifting; docs/methods.md
+        §1.11); the position update applies it with Δt v. Velocities and the method's state
+        (VC's and MP's ω included) stay with their particle."""
+        st, so = self.st, self.scene["solver"]
+        particle_volumes(st.n, st.mass, st.rho, st.volume)
+        fb = st.fb
+        shifting_displacement(st.n, st.volume, st.vol_b, st.support, st.spacing,
+                              so["shifting_coefficient"], so["shifting_tensile"],
+                              so["shifting_power"], so["shifting_max"] * st.spacing,
+                              st.ff.start, st.ff.index, st.ff.grad, fb.start, fb.index, fb.grad,
+                              self.shift)
+
     def integrate(self):
         st = self.st
         if self.emitter is not None:
             e = self.emitter
             kinematic_inflow(st.n, st.x, st.v, st.warm_div, st.warm_density, e.origin, e.hi, e.speed)
+        if self.shift is not None:
+            apply_shift(st.n, st.x, self.shift, st.periodic, st.period_lo, st.period)
         advance_position(st.n, st.x, st.v, st.dt, st.periodic, st.period_lo, st.period)
         self.lists_current = False                 # the lists describe the old positions
         st.time += st.dt
@@ -274,13 +293,19 @@ class Simulation:
 
     # --- one step --------------------------------------------------------------------
     def phases(self):
-        """(name, phase) pairs of one step, in order; the names are PHASES' first entries."""
-        return [("neighbors", self.neighbors), ("density", self.compute_density),
-                ("factors", self.compute_factors), ("divergence_solve", self.divergence_solve),
-                ("gravity", self.gravity), ("turbulence", self.turbulence),
-                ("viscosity", self.viscosity), ("time_step", self.update_time_step),
-                ("predict_velocity", self.predict_velocity),
-                ("density_solve", self.density_solve), ("integration", self.integrate)]
+        """(name, phase) pairs of one step, in order; the names are PHASES' entries (the
+        density solve only where solver.density_solve, shifting only where solver.shifting)."""
+        so = self.scene["solver"]
+        steps = [("neighbors", self.neighbors), ("density", self.compute_density),
+                 ("factors", self.compute_factors), ("divergence_solve", self.divergence_solve),
+                 ("gravity", self.gravity), ("turbulence", self.turbulence),
+                 ("viscosity", self.viscosity), ("time_step", self.update_time_step),
+                 ("predict_velocity", self.predict_velocity)]
+        if so["density_solve"]:
+            steps.append(("density_solve", self.density_solve))
+        if so["shifting"]:
+            steps.append(("shifting", self.shift_particles))
+        return steps + [("integration", self.integrate)]
 
     def timed(self, name, phase):
         """phase(), its wall time added to timers[name]."""

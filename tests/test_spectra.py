@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from sph.scenes.build import taylor_green_3d_velocity
-from sph.study.spectra import dissipation_rate, energy_spectrum, grid_velocity, spectral_slope
+from sph.study.spectra import (dissipation_rate, energy_spectrum, grid_velocity, spectral_slope,
+                               windowed_dissipation_rate)
 
 L = 2 * math.pi
 
@@ -42,6 +43,26 @@ def test_dissipation_rate_refuses_bad_rows():
         dissipation_rate([0.0, 1.0], [1.0, 0.5])
     with pytest.raises(ValueError, match="increase"):
         dissipation_rate([0.0, 1.0, 1.0], [1.0, 0.5, 0.2])
+
+
+def test_windowed_dissipation_rate_keeps_the_rate_and_drops_the_jitter():
+    """E = exp(−0.3 t)/8 on rows 0.05 s apart, plus a random jitter of 2·10⁻⁵ per row (as a
+    run's energy has): the row rate's largest error is 2·10⁻³ (seed 2), larger than a laminar
+    rate; the 1 s window's is 7.5·10⁻⁵, 28× smaller (10× to 40× over seeds 0–4). On the smooth
+    curve the window gives the rate back to its (λw/2)²/6 = 0.4 % bias."""
+    t = np.arange(0, 10.0001, 0.05)
+    e = np.exp(-0.3 * t) / 8
+    jitter = 2e-5 * np.random.default_rng(2).standard_normal(len(t))
+    tc, eps = windowed_dissipation_rate(t, e, 1.0)
+    assert tc[0] == pytest.approx(0.5) and tc[-1] == pytest.approx(9.5)
+    exact = 0.3 * np.exp(-0.3 * tc) / 8
+    assert np.abs(eps / exact - 1).max() < 0.005
+    raw = np.abs(dissipation_rate(t, e + jitter) - 0.3 * e).max()
+    _, noisy = windowed_dissipation_rate(t, e + jitter, 1.0)
+    assert raw > 1e-3
+    assert np.abs(noisy - eps).max() < raw / 10
+    with pytest.raises(ValueError, match="window"):
+        windowed_dissipation_rate(t, e, 0.0)
 
 
 def test_taylor_green_spectrum_holds_its_energy_in_one_shell():

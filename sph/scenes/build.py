@@ -68,8 +68,8 @@ def taylor_green_velocity(x, amplitude, period, viscosity=0.0, time=0.0):
 def taylor_green_3d_velocity(x, amplitude, period):
     """The 3-D Taylor–Green vortex of Brachet et al. (1983) at x (n×3, m/s), k = 2π/L:
     U (sin kx cos ky cos kz, −cos kx sin ky cos kz, 0). Divergence-free; its mean energy
-    per unit mass is U²/8. Not a steady solution: at Re = UL/(2πν) = 1600 it becomes
-    turbulent, its dissipation rate peaking near t ≈ 9 L/(2πU)."""
+    per unit mass is U²/8. Not a steady solution: at Re = U/(kν) = 1600 it becomes
+    turbulent, its dissipation rate peaking near t ≈ 9/(kU)."""
     k = 2 * math.pi / period
     c = np.cos(k * x[:, 2])
     u = np.zeros((len(x), 3))
@@ -85,6 +85,8 @@ def initial_velocity(scene, x, v):
         v += np.cross(om, x - np.array(iv["center"]))
     elif iv["type"] == "taylor_green":
         v[:, :2] += taylor_green_velocity(x, iv["amplitude"], iv["period"])[:, :2]
+    elif iv["type"] == "taylor_green_3d":
+        v += taylor_green_3d_velocity(x, iv["amplitude"], iv["period"])
 
 
 def build_scene(scene):

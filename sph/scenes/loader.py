@@ -141,6 +141,15 @@ def check_scene(scene):
         if lo > hi:
             raise ConfigError(f"solver.{what}_min_iterations: {lo} exceeds "
                               f"solver.{what}_max_iterations = {hi}")
+    so = scene["solver"]
+    if so["shifting"] and not so["allow_tension"]:
+        raise ConfigError("solver.shifting: needs solver.allow_tension (a fluid without a free "
+                          "surface): shifting would move particles out through a free surface")
+    if not so["density_solve"] and not (so["shifting"] and so["divergence_solve"]):
+        raise ConfigError("solver.density_solve: false needs solver.shifting and "
+                          "solver.divergence_solve: without the constant-density solve, the "
+                          "divergence-free solve keeps v incompressible and shifting keeps the "
+                          "particles spread")
     if scene["min_time_step"] > scene["max_time_step"]:
         raise ConfigError(f"min_time_step: {scene['min_time_step']} exceeds max_time_step "
                           f"{scene['max_time_step']}")

@@ -27,6 +27,20 @@ SOLVER = {
                          hi=1, hi_open=True),
     "allow_tension": Key("bool", False, "let pressure go negative (no clamps): for fully "
                          "confined or periodic fluid such as Taylor–Green"),
+    "density_solve": Key("bool", True, "run the constant-density solve; false leaves the "
+                         "divergence-free solve alone, as in divergence-free ISPH, and needs "
+                         "shifting to keep the particles spread (docs/methods.md §1.11)"),
+    "shifting": Key("bool", False, "particle shifting against the tensile instability of "
+                    "vortical flow under tension (docs/methods.md §1.11); needs allow_tension "
+                    "(no free surface to shift particles through)"),
+    "shifting_coefficient": Key("float", 0.2, "C of the shifting diffusivity D = C d² (a "
+                                "perturbed lattice relaxes at 0.2 and clumps at 0.35)", "",
+                                lo=0, lo_open=True, hi=0.3),
+    "shifting_tensile": Key("float", 0.2, "R of the shifting's anti-clumping term "
+                            "1 + R (W_ij/W(d))^p", "", lo=0, hi=10),
+    "shifting_power": Key("int", 4, "p of that term", lo=1, hi=16),
+    "shifting_max": Key("float", 0.2, "largest shift per step, a fraction of the spacing d", "",
+                        lo=0, lo_open=True, hi=1),
 }
 
 
@@ -112,11 +126,12 @@ def scene_schema(method=None):
         }, "fluid regions filled with a cubic lattice at spacing d"),
         "initial_velocity": {
             "type": Key("str", "none", "velocity field added to the blocks' velocity",
-                        choices=["none", "rigid_rotation", "taylor_green"]),
+                        choices=["none", "rigid_rotation", "taylor_green", "taylor_green_3d"]),
             "angular_velocity": Key("vec3", V0, "rigid rotation Ω", "rad/s"),
             "center": Key("vec3", V0, "rotation axis point", "m"),
             "amplitude": Key("float", 1.0, "Taylor–Green speed U", "m/s", lo=0),
-            "period": Key("float", 1.0, "Taylor–Green period L (u = U sin kx cos ky, k = 2π/L)", "m",
+            "period": Key("float", 1.0, "Taylor–Green period L (u = U sin kx cos ky, k = 2π/L; "
+                          "taylor_green_3d: × cos kz, w = 0)", "m",
                           lo=0, lo_open=True),
         },
         "boundaries": ListOf({

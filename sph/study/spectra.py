@@ -18,6 +18,21 @@ def dissipation_rate(t, energy):
     return -np.gradient(e, t, edge_order=2)
 
 
+def windowed_dissipation_rate(t, energy, window):
+    """(t_c, ε): ε(t_c) = −[E(t_c + w/2) − E(t_c − w/2)]/w, E interpolated linearly between
+    rows, at each row time t_c whose window [t_c − w/2, t_c + w/2] lies within the rows. A
+    run's energy jitters from step to step; over a window of w/Δt rows that jitter's share
+    of the rate shrinks by the same factor."""
+    t, e = np.asarray(t, dtype=float), np.asarray(energy, dtype=float)
+    dissipation_rate(t, e)                      # the same checks on the rows
+    if not window > 0:
+        raise ValueError(f"windowed_dissipation_rate: window must be > 0, got {window}")
+    half = 0.5 * window
+    inside = (t - half >= t[0] - 1e-12) & (t + half <= t[-1] + 1e-12)
+    tc = t[inside]
+    return tc, -(np.interp(tc + half, t, e) - np.interp(tc - half, t, e)) / window
+
+
 def grid_velocity(x, v, lo, length, n):
     """(3, n, n, n) velocity on the periodic grid of n³ nodes at lo + length·i/n: each
     particle's velocity spread over its 8 nearest nodes with trilinear (cloud-in-cell)
