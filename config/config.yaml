@@ -129,6 +129,14 @@ tradeoff:                 # accuracy against a known answer, and its cost (docs/
           - {method: none, params: {}}
           - {method: velocity_correction, params: {relax_factor: [0.2, 0.4], reading: [restore]}}
           - {method: micropolar, params: {transfer_coefficient: [0.2]}}
+      - name: taylor_green_3d              # the turbulent answer: the spectral DNS's −dE/dt
+        overrides: {frames.fps: 1}         # 10 s; the spectrum at the 9 s frame
+        axes: {particle_radius: [0.0981747704, 0.1963495408]}   # 32³ and 16³ particles
+        methods:
+          - {method: none, params: {}}
+          - method: velocity_correction
+            params: {relax_factor: [0.4], reading: [restore], initial_omega: [zero, vorticity]}
+          - {method: micropolar, params: {transfer_coefficient: [0.2]}}
     axes: {cfl_factor: [0.5, 1.0]}
     methods:
       - {method: none, params: {}}
@@ -168,6 +176,16 @@ tradeoff:                 # accuracy against a known answer, and its cost (docs/
           - {method: none, params: {}}
           - {method: velocity_correction, params: {relax_factor: [0.2, 0.4], reading: [restore]}}
           - {method: micropolar, params: {transfer_coefficient: [0.2]}}
+      - name: taylor_green_3d              # 32³, 48³, 64³; no density solve to loosen
+        overrides: {frames.fps: 1}
+        axes: {particle_radius: [0.0981747704, 0.0654498469, 0.0490873852],
+               cfl_factor: [0.5, 1.0], solver.density_tolerance: [0.0001]}
+        methods:
+          - {method: none, params: {}}
+          - method: velocity_correction      # both readings, both starts of ω
+            params: {relax_factor: [0.2, 0.4], reading: [restore, increment],
+                     initial_omega: [zero, vorticity]}
+          - {method: micropolar, params: {transfer_coefficient: [0.05, 0.2, 2.0]}}
     axes:
       cfl_factor: [0.5, 0.25, 1.0]
       solver.density_tolerance: [0.0001, 0.0005, 0.005]   # 0.01 %, 0.05 %, 0.5 %

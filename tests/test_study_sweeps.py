@@ -119,6 +119,90 @@ def test_rest_measures_of_a_known_column(tmp_path, factor):
     assert m["rest_speed"] == pytest.approx(0.04 / math.sqrt(2 * 9.81 * 1.2))
 
 
+def _box_run(tmp_path, e_of_t, end=10.0, frame=None):
+    """A 3-D Taylor–Green run folder of 32³ particles whose energy per unit mass is e_of_t(t)
+    on rows 0.05 s apart, with 2ν⟨½|ω|²⟩ = 0.002 m²/s³ throughout; frame: (x, v) written
+    as the 9 s frame."""
+    r, rho0 = math.pi / 32, 1000.0
+    n = 32 ** 3
+    mass = n * rho0 * (2 * r) ** 3
+    t = np.round(np.arange(0, end + 1e-9, 0.05), 10)
+    nu = 1 / 1600
+    energy = pd.DataFrame({"time": t, "kinetic_energy": mass * e_of_t(t), "n_fluid": n,
+                           "enstrophy": mass * 0.002 / (2 * nu) + 0 * t})
+    cfg = {"density0": rho0, "fluid_volume_factor": 1.0, "particle_radius": r, "viscosity": nu,
+           "periodic": {"min": [0.0] * 3, "max": [2 * math.pi] * 3}}
+    if frame is not None:
+        frames = tmp_path / "frames"
+        frames.mkdir()
+        _save_polydata(frames / "fluid_00000.vtp", frame[0], {"velocity": frame[1]})
+        (frames / "frames.json").write_text(json.dumps([{"time": 9.0, "fluid": "fluid_00000.vtp",
+                                                         "solids": None}]))
+    return tmp_path, {"config": cfg}, energy
+
+
+def _bump_reference():
+    """A DNS-like reference: −dE/dt a Gaussian bump of 0.0127 at 9 s (σ = 1.5 s) over 0.0005."""
+    t = np.round(np.arange(0, 10.0001, 0.05), 10)
+    rate = 0.0005 + 0.0122 * np.exp(-0.5 * ((t - 9.0) / 1.5) ** 2)
+    e = 0.125 - np.concatenate([[0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))])
+    tc, eps = sweeps.windowed_dissipation_rate(t, e, sweeps.DISSIPATION_WINDOW)
+    ref = {"time": t, "energy": e, "window_time": tc, "dissipation": eps,
+           "enstrophy_dissipation": rate, "peak_dissipation": float(eps.max()),
+           "peak_time": float(tc[eps.argmax()])}
+    return ref, (lambda x: np.interp(x, t, e))
+
+
+def test_turbulence_measures_score_the_curve_and_the_peak_not_the_value_alone(tmp_path):
+    """A run on the reference's curve scores 0. One whose bump comes 3 s early, at the right
+    height, has a peak error of 0 but a peak 3 s early and an RMS error of 0.35 of the peak,
+    and the study's answer does not count it as reaching the peak. A run 20 % low everywhere
+    (its ε = 0.8 ε_ref) has peak error 0.2. resolved_share is ∫2ν⟨ζ⟩dt over the energy lost."""
+    ref, on_curve = _bump_reference()
+    m = sweeps.turbulence_measures(*_box_run(tmp_path / "a", on_curve), reference=ref)
+    assert m["dissipation_error"] < 1e-9 and m["peak_error"] < 1e-9
+    assert m["peak_time"] == pytest.approx(9.0, abs=0.051)
+    lost = 0.125 - on_curve(10.0)
+    assert m["resolved_share"] == pytest.approx(0.002 * 10 / lost, rel=1e-6)
+    early_t = np.round(np.arange(0, 10.0001, 0.05), 10)
+    early_rate = 0.0005 + 0.0122 * np.exp(-0.5 * ((early_t - 6.0) / 1.5) ** 2)
+    early_e = 0.125 - np.concatenate([[0], np.cumsum(0.5 * (early_rate[1:] + early_rate[:-1])
+                                                     * np.diff(early_t))])
+    early = sweeps.turbulence_measures(
+        *_box_run(tmp_path / "b", lambda x: np.interp(x, early_t, early_e)), reference=ref)
+    assert early["peak_error"] < 0.01
+    assert early["peak_time_shift"] == pytest.approx(-3.0, abs=0.06)
+    assert early["dissipation_error"] > 0.3
+    low = sweeps.turbulence_measures(
+        *_box_run(tmp_path / "c", lambda x: 0.125 - 0.8 * (0.125 - on_curve(x))), reference=ref)
+    assert low["peak_error"] == pytest.approx(0.2, abs=1e-9)
+    rows = pd.DataFrame([{"method": "none", "label": "none", "particle_radius": math.pi / 32,
+                          "cost_seconds": 10.0, **early},
+                         {"method": "micropolar", "label": "MP", "particle_radius": math.pi / 16,
+                          "cost_seconds": 1.0, **m}])
+    answer = sweeps.peak_answer(rows, ["particle_radius"])
+    assert answer.startswith("No none run reaches the DNS peak") and "16³" in answer
+    rows.loc[0, "peak_time_shift"] = -0.5
+    assert sweeps.peak_answer(rows, ["particle_radius"]).startswith(
+        "none reaches the DNS peak of −dE/dt (value and time within 10%) first at 32³")
+
+
+@pytest.mark.parametrize("offset, slope", [(0.5, -5 / 3), (0.0, -5 / 3 - 0.45)])
+def test_turbulence_measures_read_the_spectrum_of_the_9_s_frame(tmp_path, offset, slope):
+    """A frame holding one Fourier mode per shell, a_m² ∝ m^(−5/3) (m = 2 … 8), on the 32³
+    lattice: on the start's sites the slope over 2 ≤ k ≤ 8 is −5/3 to 1 %; half a spacing off
+    them, the grid's cloud-in-cell mean steepens it by 0.45 (measured −2.113)."""
+    ref, on_curve = _bump_reference()
+    g = (np.arange(32) + offset) * 2 * math.pi / 32
+    x = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    v = np.zeros_like(x)
+    for m in range(2, 9):
+        v[:, 0] += math.sqrt(m ** (-5 / 3)) * np.sin(m * x[:, 1] + 0.3)
+    m = sweeps.turbulence_measures(*_box_run(tmp_path, on_curve, frame=(x, v)), reference=ref)
+    assert m["spectrum_time"] == 9.0
+    assert m["spectral_slope"] == pytest.approx(slope, abs=0.02)
+
+
 def test_reference_measures():
     t = np.linspace(0, 2, 21)
     ref = pd.DataFrame({"time": t, "kinetic_energy": 1 + t, "enstrophy": 2 + t})

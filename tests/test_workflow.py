@@ -231,7 +231,7 @@ def test_every_run_declares_its_frames(study):
             assert all((index.parent / f["fluid"]).is_file() for f in frames)
         else:
             assert frames == [], index
-    assert with_frames == 4
+    assert with_frames == 6
 
 
 def test_the_small_sweeps_answer_in_the_report(study):
@@ -241,11 +241,17 @@ def test_the_small_sweeps_answer_in_the_report(study):
     work, _, _ = study
     tables = work / "results" / "ci" / "tables"
     trade = pd.read_csv(tables / "tradeoff_small.csv")
-    assert len(trade) == 8 and set(trade["status"]) == {"completed"}
+    assert len(trade) == 10 and set(trade["status"]) == {"completed"}
     tg = trade[trade["entry"] == "taylor_green"]
     # an SPH field is neither exact nor unrelated to the exact one
     assert ((tg["velocity_error"] > 0) & (tg["velocity_error"] < 1)).all()
     assert (tg["energy_error"] < 1).all()
+    # the turbulent answer over its first 2 s: scored on the 1 s windows centred in [0.5, 1.5] s,
+    # far from the DNS (SSPH and VC at 16³: 0.62 and 1.2 of the DNS's peak, measured)
+    box = trade[trade["entry"] == "taylor_green_3d"]
+    assert len(box) == 2 and (box["dissipation_error"] > 0.1).all()
+    assert box["peak_time"].between(0.5 - 1e-9, 1.5 + 1e-9).all()
+    assert box["spectral_slope"].notna().all()
     db = trade[trade["entry"] == "dam_break"]
     assert (db["reference"] == "(this run)").sum() == 1       # the finest none run
     assert db["energy_error"].notna().sum() == 3
@@ -263,7 +269,8 @@ def test_the_small_sweeps_answer_in_the_report(study):
     html = (work / "results" / "ci" / "report" / "index.html").read_text()
     for section in ("Speed and accuracy", "Stability", "Pareto front", "linear estimate"):
         assert section in html
-    assert html.count('alt="tradeoff_small') == 2 and html.count('alt="extremes_small') == 1
+    assert html.count('alt="tradeoff_small') == 3 and html.count('alt="extremes_small') == 1
+    assert "No none run reaches the DNS peak of −dE/dt (value and time within 10%)" in html
     assert "fixed_time_step = 0.05 (at" in html           # the diverged settings are named
 
 
@@ -481,9 +488,10 @@ def test_surface_roughness_ignores_spray_and_the_fluid_on_the_walls():
 # radius runs = 92. paper: the paper's experiments, 2 scenes × (none + 3 VC in one reading +
 # 3 MP) + the literal profile = 15, no members, 7 + 3 at the default scale, + 3 + 3 = 31.
 # Both add the small trade-off sweep, (none + 2 VC × 2 starts of ω + MP) × (2 + 1) settings
-# on Taylor–Green and on the cylinder, (none + 2 VC + MP) × (1 + 1) on the column at rest =
-# 44, and the small extremes, (none + 8 VC + 2 MP) × 2 CFL factors = 22.
-@pytest.mark.parametrize("configfile, simulations", [(None, 158), ("config/paper.yaml", 97)])
+# on Taylor–Green and on the cylinder, (none + 2 VC + MP) × (1 + 1) on the column at rest,
+# (none + 2 VC starts of ω + MP) × (2 + 1) on the 3-D Taylor–Green vortex = 56, and the small
+# extremes, (none + 8 VC + 2 MP) × 2 CFL factors = 22.
+@pytest.mark.parametrize("configfile, simulations", [(None, 170), ("config/paper.yaml", 109)])
 def test_default_and_paper_studies_plan(tmp_path, configfile, simulations):
     args = ["--cores", "2", "-n"] + (["--configfile", str(ROOT / configfile)] if configfile else [])
     res = snakemake(tmp_path, *args)

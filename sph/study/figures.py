@@ -6,6 +6,7 @@ runs are missing still gets a PNG that says what is missing, so the report never
 import io
 import json
 import math
+from pathlib import Path
 
 import matplotlib
 matplotlib.use("Agg")
@@ -511,15 +512,20 @@ def _plain_log_ticks(ax):
         axis.set_minor_formatter(NullFormatter())
 
 
-def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
+def pareto(table, entry, scene, out, dpi=None, axis_columns=(), results=None):
     """Error against cost (log–log), one marker per method family, the front drawn; one panel
-    per error measure of the scene (entry: the sweep's scene entry)."""
+    per error measure of the scene (entry: the sweep's scene entry). The 3-D Taylor–Green
+    vortex, given the results folder, adds a row: each finished run's −dE/dt and spectrum
+    beside the spectral reference's."""
     from .sweeps import MEASURE_TEXT, families, measures_of, pareto_front
     t = table[table["entry"] == entry] if len(table) else table
     measures = [m for m in measures_of(scene) if m in t]
-    fig, axes = plt.subplots(1, max(len(measures), 1), figsize=(5.4 * max(len(measures), 1), 4.2),
-                             squeeze=False)
-    axes = axes[0]
+    curves = scene == "taylor_green_3d" and results is not None
+    nrow, ncol = (2, max(len(measures), 2)) if curves else (1, max(len(measures), 1))
+    fig, grid = plt.subplots(nrow, ncol, figsize=(5.4 * ncol, 4.2 * nrow), squeeze=False)
+    axes = grid[0]
+    if curves:
+        turbulence_panels(grid[1][0], grid[1][1], t, results)
     if not measures or t.empty:
         _empty(axes[0], f"no trade-off runs of {entry}")
     # the usual value of each axis (the one-at-a-time base): labels name only departures
@@ -562,6 +568,68 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=()):
         if len(ok):
             ax.legend(fontsize=7)
     save(fig, out, dpi)
+
+
+def turbulence_panels(ax_rate, ax_spec, t, results):
+    """−dE/dt over 1 s windows of each finished run (colour: method, line: resolution) over
+    the spectral reference's, and each run's spectrum at the frame nearest 9 s over the
+    reference's at 9 s (docs/methods.md §8)."""
+    from .sweeps import (DISSIPATION_WINDOW, SPECTRUM_TIME, TURBULENCE_REFERENCE,
+                         TURBULENCE_SPECTRA, box_spectrum, specific_energy, turbulence_reference)
+    from .spectra import windowed_dissipation_rate
+    ref = turbulence_reference()
+    n_ref = TURBULENCE_REFERENCE.stem.rsplit("_", 1)[-1]
+    ax_rate.plot(ref["window_time"], ref["dissipation"], color="k", lw=2.2,
+                 label=f"spectral {n_ref}³ (reference)")
+    ax_rate.plot(ref["time"], ref["enstrophy_dissipation"], color="k", lw=0.8, ls=":",
+                 label="its 2ν⟨½|∇×v|²⟩")
+    ax_rate.plot([ref["peak_time"]], [ref["peak_dissipation"]], marker="*", ms=11, color="k",
+                 ls="none", label="512³ DNS's peak (van Rees et al. 2011)")
+    if TURBULENCE_SPECTRA.is_file():
+        s = pd.read_csv(TURBULENCE_SPECTRA)
+        col = f"E_t{SPECTRUM_TIME:g}"
+        if col in s:
+            keep = (s["k"] > 0) & (s[col] > 0)
+            ax_spec.loglog(s["k"][keep], s[col][keep], color="k", lw=2.2,
+                           label=f"spectral {n_ref}³, t = {SPECTRUM_TIME:g} s")
+    styles = ["-", "--", ":", "-."]
+    radii = sorted({float(r) for r in t["particle_radius"].dropna()}) if len(t) else []
+    done = t[t["status"] == "completed"] if len(t) else t
+    # the axes besides the radius that the entry varies name a run in the legend
+    varied = [k for k in ("cfl_factor",) if k in t and t[k].nunique() > 1]
+    for _, row in done.iterrows():
+        run_dir = Path(results) / row["path"]
+        cfg = json.loads((run_dir / "run.json").read_text())["config"]
+        energy = pd.read_csv(run_dir / "energy.csv")
+        n = int(round((cfg["periodic"]["max"][0] - cfg["periodic"]["min"][0])
+                      / (2 * cfg["particle_radius"])))
+        ls = styles[radii.index(float(row["particle_radius"])) % len(styles)] \
+            if float(row["particle_radius"]) in radii else "-"
+        c = color_of(row["method"]) or "#333333"
+        name = f"{row['label']}, {n}³" + "".join(
+            f", {k.split('.')[-1].replace('_factor', '')} {row[k]:g}" for k in varied)
+        tt, e, _ = specific_energy(energy, cfg)
+        if tt[-1] - tt[0] >= DISSIPATION_WINDOW:
+            tc, eps = windowed_dissipation_rate(tt, e, DISSIPATION_WINDOW)
+            ax_rate.plot(tc, eps, color=c, ls=ls, lw=1, label=name)
+        spec = box_spectrum(run_dir, cfg)
+        if spec is not None:
+            time, k, ek, _ = spec
+            keep = ek > 0
+            ax_spec.loglog(k[keep], ek[keep], color=c, ls=ls, lw=1,
+                           label=f"{name}, t = {time:.3g} s")
+    ax_rate.set_xlabel("t (s)")
+    ax_rate.set_ylabel(f"−dE/dt over {DISSIPATION_WINDOW:g} s windows (m²/s³)")
+    ax_rate.set_title("Dissipation rate against the spectral reference")
+    ax_rate.legend(fontsize=6.5, frameon=True, framealpha=0.85)
+    kk = np.array([2.0, 16.0])
+    ax_spec.loglog(kk, 0.02 * kk ** (-5 / 3), color="0.5", lw=0.8, ls="--", label="k^(−5/3)")
+    top = max((line.get_ydata().max() for line in ax_spec.get_lines()), default=1.0)
+    ax_spec.set_ylim(1e-7 * top, 3 * top)          # the reference's empty k = 1 shell: 1e-33
+    ax_spec.set_xlabel("k (1/m)")
+    ax_spec.set_ylabel("E(k) (m³/s²)")
+    ax_spec.set_title("Energy spectrum near the dissipation peak")
+    ax_spec.legend(fontsize=6.5, frameon=True, framealpha=0.85, loc="lower left")
 
 
 def stability_map(table, entry, axis, out, readings=(), dpi=None):

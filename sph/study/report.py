@@ -158,8 +158,20 @@ SWEEP_TEXT = {
         "title": "Speed and accuracy",
         "intro": "What accuracy each setting buys for its cost. Every run of the trade-off sweep "
                  "is measured against a known answer (docs/methods.md §7): the exact Taylor–Green "
-                 "decay, the kinetic energy a rigid rotation keeps, a column at rest; a scene "
-                 "without one against the sweep's finest none run.",
+                 "decay, the kinetic energy a rigid rotation keeps, a column at rest, and, as "
+                 "the turbulent answer, the dissipation rate of the 3-D Taylor–Green vortex at "
+                 "Re = 1600 against a spectral reference (§8); a scene without one against the "
+                 "sweep's finest none run.",
+        "caption_taylor_green_3d":
+            "Below: each finished run's −dE/dt over 1 s windows (per unit mass; colour: method, "
+            "line: resolution) over the 128³ spectral reference's (thick black; dotted: its "
+            "2ν⟨½|∇×v|²⟩, which equals −dE/dt where the flow is resolved; star: the 512³ DNS's "
+            "peak, 0.0127 m²/s³ at 9 s, which the 128³ curve overshoots by 8 %), and each run's "
+            "energy spectrum at the frame nearest 9 s over the reference's at 9 s. The table's "
+            "peak_error is |max ε/0.0127 − 1|, peak_time the time of a run's max ε, "
+            "resolved_share the share of the energy lost that 2ν⟨½|∇×v|²⟩ accounts for (1 in "
+            "a resolved flow; the rest is the scheme's own dissipation) and spectral_slope the "
+            "slope of log E against log k over 2 ≤ k ≤ n/4 1/m (−5/3 in an inertial range).",
         "caption": "Error against cost (the loop's CPU time on this machine), log–log; one marker "
                    "per method (filled: restore reading, open: increment), the dashed step is "
                    "the Pareto front: no run is both cheaper and more accurate than a point on "
@@ -168,7 +180,8 @@ SWEEP_TEXT = {
                    "and are counted in the corner.",
         "columns": ["scene", "label", "status", "particle_radius", "velocity_error",
                     "energy_error", "floor_pressure", "rest_speed",
-                    "enstrophy_ratio",
+                    "enstrophy_ratio", "dissipation_error", "peak_error", "peak_time",
+                    "resolved_share", "spectral_slope",
                     "cpu_seconds", "loop_seconds", "fluid_particle_steps", "peak_rss_mb"],
     },
     "extremes": {
@@ -210,7 +223,9 @@ def sweep_section(plan, sweep, variant, table_csv, figure_paths, readings):
     figures = []
     for path in figure_paths:
         entry = Path(path).stem[len(f"{sweep}_{variant}_"):]
-        figures.append({"entry": entry, "src": data_uri(path), "caption": text["caption"]})
+        caption = text["caption"] + (" " + text["caption_" + entry]
+                                     if "caption_" + entry in text else "")
+        figures.append({"entry": entry, "src": data_uri(path), "caption": caption})
     cols = ["entry"] + text["columns"][:3] + [k for k in keys if k != "particle_radius"] + \
         text["columns"][3:]
     return {"id": f"{sweep}_{variant}", "title": text["title"], "intro": text["intro"],

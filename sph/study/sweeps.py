@@ -12,6 +12,11 @@ tradeoff: accuracy against a known answer, and what it cost, for every method ×
                                                fit over the bulk of the last frame's pressure,
                                                its mean over the steps since the frame before
                                rest_speed      mean max speed over the second half / √(2|g|H)
+            taylor_green_3d    dissipation_error  RMS(ε − ε_ref)/ε_DNS over the run's rows,
+                                               ε = −dE/dt over 1 s windows, ε_ref the same of
+                                               the 128³ spectral reference (turbulent answer),
+                                               ε_DNS = 0.0127 the 512³ DNS's peak
+                               peak_error      |max ε / ε_DNS − 1|
             any other scene    energy_error    RMS(E − E_ref)/RMS(E_ref) on the reference's rows,
                                                E_ref the finest `none` run of the sweep
                                enstrophy_ratio mean enstrophy over the second half / E_ref's
@@ -29,6 +34,7 @@ from ..scenes.build import taylor_green_velocity
 from .collect import frame_list, read_points, read_run
 from .plan import entry_id, fmt_value, label_of, param_value, primary_of
 from .readings import micropolar_step_limit
+from .spectra import energy_spectrum, spectral_slope, windowed_dissipation_rate
 
 
 def sweep_runs(plan, sweep, variant):
@@ -110,6 +116,102 @@ def rest_measures(run_dir, meta, energy):
     return out
 
 
+# the 3-D Taylor–Green vortex's reference: benchmarks/tgv_spectral.py at 128³ (docs/methods.md §8)
+TURBULENCE_REFERENCE = (Path(__file__).resolve().parents[2] / "reports" / "reference"
+                        / "taylor_green_3d" / "spectral_re1600_128.csv")
+TURBULENCE_SPECTRA = TURBULENCE_REFERENCE.with_name(TURBULENCE_REFERENCE.stem + "_spectra.csv")
+# the published 512³ spectral DNS's peak of −dE/dt and its time (van Rees et al. 2011, the
+# reference of the High-Order CFD Workshop's case C3.5): the 128³ curve's own peak is 8 % higher
+DNS_PEAK_DISSIPATION = 0.0127   # m²/s³
+DNS_PEAK_TIME = 9.0             # s
+DISSIPATION_WINDOW = 1.0      # s: ε = −dE/dt over windows this long (a run's E jitters)
+SPECTRUM_TIME = 9.0           # s: the spectrum is read at the frame nearest the DNS peak
+
+
+def slope_range(n):
+    """The shells (k in 1/m) of the slope on an n³ grid of the 2π box: 2 to n/4, below the
+    grid's Nyquist n/2 and its cloud-in-cell damping."""
+    return 2.0, max(4.0, n / 4.0)
+
+
+def turbulence_reference(path=TURBULENCE_REFERENCE):
+    """The spectral reference's curve per unit mass (t, E, ε over DISSIPATION_WINDOW,
+    ν⟨|ω|²⟩) and the published DNS's peak of −dE/dt (value, time), which the peak measures
+    read."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: the Taylor–Green reference is missing; make it with "
+                                "`python benchmarks/tgv_spectral.py`")
+    ref = pd.read_csv(path)
+    t, e = ref["time"].to_numpy(), ref["kinetic_energy"].to_numpy()
+    tc, eps = windowed_dissipation_rate(t, e, DISSIPATION_WINDOW)
+    return {"time": t, "energy": e, "window_time": tc, "dissipation": eps,
+            "enstrophy_dissipation": ref["enstrophy_dissipation"].to_numpy(),
+            "peak_dissipation": DNS_PEAK_DISSIPATION, "peak_time": DNS_PEAK_TIME}
+
+
+def specific_energy(energy, cfg):
+    """(t, E per unit mass (m²/s²), 2ν⟨½|∇×v|²⟩ (m²/s³)) of a run's rows: the box's mass is
+    n_fluid ρ0 f d³."""
+    mass = energy["n_fluid"].to_numpy() * cfg["density0"] * cfg["fluid_volume_factor"] \
+        * (2 * cfg["particle_radius"]) ** 3
+    return (energy["time"].to_numpy(), energy["kinetic_energy"].to_numpy() / mass,
+            2 * cfg["viscosity"] * energy["enstrophy"].to_numpy() / mass)
+
+
+def box_spectrum(run_dir, cfg, at=SPECTRUM_TIME):
+    """(frame time, k, E(k), n) of the frame nearest `at` s, on an n³ grid of one node per
+    particle spacing, or None without frames. The grid's cloud-in-cell mean is a low-pass
+    filter for particles off its nodes: half a spacing off, it halves E at k = n/4 and
+    steepens the slope over 2 ≤ k ≤ n/4 by 0.45 (tests/test_study_sweeps.py)."""
+    frames = frame_list(run_dir)
+    if not frames:
+        return None
+    time, fluid, _ = min(frames, key=lambda f: abs(f[0] - at))
+    x, arrays = read_points(fluid)
+    per = cfg["periodic"]
+    length = per["max"][0] - per["min"][0]
+    n = int(round(length / (2 * cfg["particle_radius"])))
+    # nodes on the start's lattice sites (`centered`: half a spacing in from the box's edge)
+    lo = np.array(per["min"], dtype=float) + cfg["particle_radius"]
+    k, e = energy_spectrum(x.astype(float), arrays["velocity"].astype(float), lo, length, n)
+    return time, k, e, n
+
+
+def turbulence_measures(run_dir, meta, energy, reference=None):
+    """The 3-D Taylor–Green vortex against the spectral reference (docs/methods.md §8)."""
+    ref = reference or turbulence_reference()
+    cfg = meta["config"]
+    t, e, resolved = specific_energy(energy, cfg)
+    out = {k: math.nan for k in ("dissipation_error", "peak_error", "peak_dissipation",
+                                 "peak_time", "peak_time_shift", "resolved_share",
+                                 "spectral_slope", "spectrum_time")}
+    if len(t) < 3 or t[-1] - t[0] < DISSIPATION_WINDOW:
+        return out
+    tc, eps = windowed_dissipation_rate(t, e, DISSIPATION_WINDOW)
+    keep = tc <= ref["window_time"][-1] + 1e-9
+    tc, eps = tc[keep], eps[keep]
+    if not len(tc):
+        return out
+    eps_ref = np.interp(tc, ref["window_time"], ref["dissipation"])
+    top, t_ref = ref["peak_dissipation"], ref["peak_time"]
+    i = int(np.argmax(eps))
+    lost = e[0] - e[-1]
+    out.update(dissipation_error=float(np.sqrt(np.mean((eps - eps_ref) ** 2))) / top,
+               peak_error=abs(float(eps[i]) / top - 1.0), peak_dissipation=float(eps[i]),
+               peak_time=float(tc[i]), peak_time_shift=float(tc[i]) - t_ref,
+               # the share of the energy lost that the resolved velocity gradients dissipate
+               # (1 in a resolved flow; the rest is the scheme's own dissipation)
+               resolved_share=float(np.sum(0.5 * (resolved[1:] + resolved[:-1]) * np.diff(t))
+                                    / lost) if lost > 0 else math.nan)
+    spec = box_spectrum(run_dir, cfg)
+    if spec is not None:
+        time, k, ek, n = spec
+        lo, hi = slope_range(n)
+        out.update(spectrum_time=time, spectral_slope=spectral_slope(k, ek, lo, hi))
+    return out
+
+
 def reference_measures(energy, ref):
     """Against the finest none run of the sweep (scenes without a known answer)."""
     if ref is None:
@@ -128,13 +230,16 @@ def reference_measures(energy, ref):
 # scene -> (its measures, the error measures drawn and judged, the primary one first)
 KNOWN_ANSWERS = {"taylor_green": (taylor_green_measures, ["velocity_error", "energy_error"]),
                  "rotating_cylinder": (rotation_measures, ["energy_error"]),
-                 "hydrostatic": (rest_measures, ["floor_pressure", "rest_speed"])}
+                 "hydrostatic": (rest_measures, ["floor_pressure", "rest_speed"]),
+                 "taylor_green_3d": (turbulence_measures, ["dissipation_error", "peak_error"])}
 MEASURE_TEXT = {
     "velocity_error": "velocity L2 error against the exact field (last frame)",
     "energy_error": "kinetic-energy error",
     "floor_pressure": "floor pressure error |p_floor/(ρ0|g|H) − 1| (last frame's mean pressure)",
     "rest_speed": "spurious speed at rest / √(2|g|H)",
     "enstrophy_ratio": "late enstrophy / the finest none run's",
+    "dissipation_error": "RMS error of −dE/dt against the 128³ spectral curve / the DNS's peak",
+    "peak_error": "error of the peak of −dE/dt against the 512³ DNS's",
 }
 
 
@@ -340,8 +445,53 @@ def tradeoff_answers(table, cfg, thresholds=(0.05, 0.2)):
         else:
             lines.append("No coarse VC or MP run reaches the accuracy of a finer none run at "
                          "less cost.")
+        if "peak_error" in ok and ok["peak_error"].notna().any():    # the turbulent answer
+            lines.append(peak_answer(ok, keys))
         out[entry] = lines
     return out
+
+
+def peak_answer(ok, keys, within=0.1):
+    """The turbulent known answer's question: at which resolution does SSPH reach the DNS's
+    peak of −dE/dt within 10 %, and does a coarser VC or MP run get there for less? A run
+    reaches the peak when its value and its time are both within 10 % of the reference's: a
+    coarse run's early peak of the right height does not count."""
+    def n_of(row):
+        return f"{round(math.pi / row['particle_radius'])}³"
+    err = ok["peak_error"].astype(float)
+    t_ref = (ok["peak_time"] - ok["peak_time_shift"]).astype(float)
+    late = (ok["peak_time_shift"].astype(float).abs() <= within * t_ref)
+    good = ok[np.isfinite(err) & (err <= within) & late]
+    none = good[good["method"] == "none"]
+    if none.empty:
+        text = (f"No none run reaches the DNS peak of −dE/dt (value and time within "
+                f"{within:.0%})")
+        base = ok[(ok["method"] == "none") & ok["peak_error"].notna()]
+        if len(base):
+            b = base.loc[base["peak_error"].astype(float).idxmin()]
+            text += (f" (the closest in value: {n_of(b)}, {b['peak_dissipation']:.3g} m²/s³ "
+                     f"at {b['peak_time']:.3g} s against the reference's at "
+                     f"{b['peak_time'] - b['peak_time_shift']:.3g} s, {b['peak_error']:.0%} "
+                     "off)")
+        first = None
+    else:
+        first = none.loc[none["cost_seconds"].idxmin()]
+        text = (f"none reaches the DNS peak of −dE/dt (value and time within {within:.0%}) first "
+                f"at {n_of(first)} "
+                f"({setting_text(first, keys)}: {first['peak_dissipation']:.3g} m²/s³ at "
+                f"{first['peak_time']:.3g} s, {first['cost_seconds']:.3g} s of CPU)")
+    others = good[good["method"] != "none"]
+    if first is not None:
+        others = others[(others["particle_radius"] > first["particle_radius"] + 1e-12)
+                        & (others["cost_seconds"] < first["cost_seconds"])]
+    if others.empty:
+        return text + ("; no coarser VC or MP run gets there for less." if first is not None
+                       else "; nor does any VC or MP run.")
+    c = others.loc[others["cost_seconds"].idxmin()]
+    return text + (f"; {'a coarser' if first is not None else 'a'} VC/MP run does: "
+                   f"{setting_text(c, keys)} at {n_of(c)} ({c['peak_dissipation']:.3g} m²/s³ at "
+                   f"{c['peak_time']:.3g} s, {c['peak_error']:.0%} off, {c['cost_seconds']:.3g} s)"
+                   ".")
 
 
 _FAMILY_KEYS = ("profile", "reading", "initial_omega", "boundary_terms")   # a panel fixes these

@@ -48,6 +48,9 @@ tradeoff:                      # a few seconds each: one known answer, one again
       - name: dam_break
         overrides: {end_time: 0.1}
         axes: {particle_radius: [0.05, 0.04]}
+      - name: taylor_green_3d              # 16³ over its first 2 s, a frame at 1 and 2 s
+        overrides: {end_time: 2.0, frames.fps: 1}
+        axes: {particle_radius: [0.1963495408]}
     axes: {cfl_factor: [0.5]}
     methods:
       - {method: none, params: {}}

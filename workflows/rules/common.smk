@@ -14,6 +14,7 @@ from sph.study.jobs import run_document  # noqa: E402
 from sph.study.plan import (RENDER_SCENE, REPORT_GROUPS, SWEEPS, VARIANTS, entry_id, figure_specs,  # noqa: E402
                             load_run_scene, study_results, validate_config)
 from sph.study.resources import estimate  # noqa: E402
+from sph.study.sweeps import TURBULENCE_REFERENCE as TURBULENCE_CURVE, TURBULENCE_SPECTRA  # noqa: E402
 
 try:
     # sph.study.config_schema (defaults filled in place), then the plan; the scenes are

@@ -2,12 +2,16 @@
 # being stable (extremes). The small variants feed the default report; the full ones are
 # their own targets:  snakemake --cores 2 tradeoff  |  snakemake --cores 2 extremes
 
+# the 3-D Taylor–Green vortex's spectral reference (benchmarks/tgv_spectral.py), and its spectra
+TURBULENCE_REFERENCE = [str(TURBULENCE_CURVE), str(TURBULENCE_SPECTRA)]
+
 
 rule sweep_table:
     input:
         runs=lambda w: run_files(PLAN.group(f"{w.sweep}_{w.variant}")),
         frames=lambda w: run_files(PLAN.group(f"{w.sweep}_{w.variant}"), "frames"),
         mp_step_limit=rules.readings.output.mp,
+        turbulence_reference=TURBULENCE_REFERENCE,
         code=STUDY_CODE,
     output:
         f"{RESULTS}/tables/{{sweep}}_{{variant}}.csv",
@@ -25,6 +29,7 @@ rule sweep_figure:
         table=f"{RESULTS}/tables/{{sweep}}_{{variant}}.csv",
         readings=rules.readings.output.vc,
         style=str(REPORTS / "sph.mplstyle"),
+        turbulence_reference=TURBULENCE_REFERENCE,
         code=STUDY_CODE,
     output:
         f"{RESULTS}/figures/{{sweep}}_{{variant}}_{{entry}}.png",

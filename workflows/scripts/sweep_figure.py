@@ -6,7 +6,7 @@ import pandas as pd
 
 from sph.study import script_setup
 from sph.study.figures import pareto, stability_map, use_style
-from sph.study.plan import sweep_axes, entry_id
+from sph.study.plan import entry_id, study_results, sweep_axes
 
 plan = script_setup(snakemake)  # noqa: F821
 w, i = snakemake.wildcards, snakemake.input  # noqa: F821
@@ -17,7 +17,8 @@ cfg = plan.config[w.sweep][w.variant]
 entry = next(sc for sc in cfg["scenes"] if entry_id(sc) == w.entry)
 if w.sweep == "tradeoff":
     pareto(table, w.entry, entry["name"], snakemake.output[0], dpi,  # noqa: F821
-           axis_columns=list(sweep_axes(cfg, entry)))
+           axis_columns=list(sweep_axes(cfg, entry)),
+           results=study_results(snakemake.config))  # noqa: F821  (the runs' curves)
 else:
     # the map's y axis: the entry's first axis that is not a turbulence parameter
     axis = next(iter(sweep_axes(cfg, entry)), None)
