@@ -526,6 +526,12 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=(), results=None):
     axes = grid[0]
     if curves:
         turbulence_panels(grid[1][0], grid[1][1], t, results)
+        # one legend for both curve panels (they share colours and lines), below them
+        handles, labels = grid[1][0].get_legend_handles_labels()
+        extra = [(h, lab) for h, lab in zip(*grid[1][1].get_legend_handles_labels())
+                 if lab not in labels]
+        fig.legend(handles + [h for h, _ in extra], labels + [lab for _, lab in extra],
+                   loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=3, fontsize=7)
     if not measures or t.empty:
         _empty(axes[0], f"no trade-off runs of {entry}")
     # the usual value of each axis (the one-at-a-time base): labels name only departures
@@ -591,7 +597,7 @@ def turbulence_panels(ax_rate, ax_spec, t, results):
         if col in s:
             keep = (s["k"] > 0) & (s[col] > 0)
             ax_spec.loglog(s["k"][keep], s[col][keep], color="k", lw=2.2,
-                           label=f"spectral {n_ref}³, t = {SPECTRUM_TIME:g} s")
+                           label=f"spectral {n_ref}³ (reference)")
     styles = ["-", "--", ":", "-."]
     radii = sorted({float(r) for r in t["particle_radius"].dropna()}) if len(t) else []
     done = t[t["status"] == "completed"] if len(t) else t
@@ -614,22 +620,19 @@ def turbulence_panels(ax_rate, ax_spec, t, results):
             ax_rate.plot(tc, eps, color=c, ls=ls, lw=1, label=name)
         spec = box_spectrum(run_dir, cfg)
         if spec is not None:
-            time, k, ek, _ = spec
+            _, k, ek, _ = spec
             keep = ek > 0
-            ax_spec.loglog(k[keep], ek[keep], color=c, ls=ls, lw=1,
-                           label=f"{name}, t = {time:.3g} s")
+            ax_spec.loglog(k[keep], ek[keep], color=c, ls=ls, lw=1, label=name)
     ax_rate.set_xlabel("t (s)")
     ax_rate.set_ylabel(f"−dE/dt over {DISSIPATION_WINDOW:g} s windows (m²/s³)")
     ax_rate.set_title("Dissipation rate against the spectral reference")
-    ax_rate.legend(fontsize=6.5, frameon=True, framealpha=0.85)
     kk = np.array([2.0, 16.0])
     ax_spec.loglog(kk, 0.02 * kk ** (-5 / 3), color="0.5", lw=0.8, ls="--", label="k^(−5/3)")
     top = max((line.get_ydata().max() for line in ax_spec.get_lines()), default=1.0)
     ax_spec.set_ylim(1e-7 * top, 3 * top)          # the reference's empty k = 1 shell: 1e-33
     ax_spec.set_xlabel("k (1/m)")
     ax_spec.set_ylabel("E(k) (m³/s²)")
-    ax_spec.set_title("Energy spectrum near the dissipation peak")
-    ax_spec.legend(fontsize=6.5, frameon=True, framealpha=0.85, loc="lower left")
+    ax_spec.set_title(f"Energy spectrum at the frame nearest {SPECTRUM_TIME:g} s")
 
 
 def stability_map(table, entry, axis, out, readings=(), dpi=None):

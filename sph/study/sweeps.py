@@ -470,7 +470,7 @@ def peak_answer(ok, keys, within=0.1):
         if len(base):
             b = base.loc[base["peak_error"].astype(float).idxmin()]
             text += (f" (the closest in value: {n_of(b)}, {b['peak_dissipation']:.3g} m²/s³ "
-                     f"at {b['peak_time']:.3g} s against the reference's at "
+                     f"at {b['peak_time']:.3g} s against the DNS's at "
                      f"{b['peak_time'] - b['peak_time_shift']:.3g} s, {b['peak_error']:.0%} "
                      "off)")
         first = None
