@@ -5,9 +5,25 @@ turns it on (`solver.shifting`, docs/methods.md §1.11). Only positions move: ve
 spin ω and every model state stay with their particle."""
 import math
 
-from ..jit import pnjit, prange
+from ..jit import inline_njit, pnjit, prange
 from ..kernels import cubic_w
 from ..neighbors import pair_gradient, pair_w
+
+
+@inline_njit
+def _add_concentration_gradient(i, start, index, f, xq, xs, periodic, period, wrap, vol,
+                                support, w_d, tensile, power, gx, gy, gz):
+    """(gx, gy, gz) + Σ_j V_j (1 + R (W_ij/W(d))^p) ∇W_ij over query i's run of one list (its
+    grad unpacked), in list order: the fluid's and the walls' sums continue one accumulator."""
+    for k in range(start[i], start[i + 1]):
+        j = index[k]
+        c = vol[j] * (1.0 + tensile * (pair_w(xq, xs, i, j, support, wrap, periodic,
+                                              period) / w_d) ** power)
+        dx, dy, dz = pair_gradient(f, xq, xs, i, j, k, wrap, periodic, period)
+        gx += c * dx
+        gy += c * dy
+        gz += c * dz
+    return gx, gy, gz
 
 
 @pnjit
@@ -24,25 +40,12 @@ def shifting_displacement(n, vol, vol_b, support, spacing, coefficient, tensile,
     w_d = cubic_w(spacing, support)
     diffusivity = coefficient * spacing * spacing
     for i in prange(n):
-        gx = 0.0
-        gy = 0.0
-        gz = 0.0
-        for k in range(ff_start[i], ff_start[i + 1]):
-            j = ff_index[k]
-            c = vol[j] * (1.0 + tensile * (pair_w(xq, xs, i, j, support, wrap, periodic,
-                                                  period) / w_d) ** power)
-            dx, dy, dz = pair_gradient(f, xq, xs, i, j, k, wrap, periodic, period)
-            gx += c * dx
-            gy += c * dy
-            gz += c * dz
-        for k in range(fb_start[i], fb_start[i + 1]):
-            j = fb_index[k]
-            c = vol_b[j] * (1.0 + tensile * (pair_w(xbq, xbs, i, j, support, bwrap, bperiodic,
-                                                    bperiod) / w_d) ** power)
-            dx, dy, dz = pair_gradient(fb, xbq, xbs, i, j, k, bwrap, bperiodic, bperiod)
-            gx += c * dx
-            gy += c * dy
-            gz += c * dz
+        gx, gy, gz = _add_concentration_gradient(i, ff_start, ff_index, f, xq, xs, periodic,
+                                                 period, wrap, vol, support, w_d, tensile,
+                                                 power, 0.0, 0.0, 0.0)
+        gx, gy, gz = _add_concentration_gradient(i, fb_start, fb_index, fb, xbq, xbs,
+                                                 bperiodic, bperiod, bwrap, vol_b, support, w_d,
+                                                 tensile, power, gx, gy, gz)
         sx, sy, sz = -diffusivity * gx, -diffusivity * gy, -diffusivity * gz
         size = math.sqrt(sx * sx + sy * sy + sz * sz)
         if size > max_shift:
