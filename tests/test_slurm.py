@@ -57,10 +57,22 @@ def energy_files(results):
                   if "tables" not in p.parts)
 
 
+# The one-node cluster answers at once: the first status check 1 s after a submission, not the
+# profile's 5 s (the plugin adds 10 s to each check that finds no job finished).
+FAST_CHECKS = ["--slurm-init-seconds-before-status-checks", "1"]
+
+# The tiny study less its trade-off sweep (13 of its 54 jobs; the extremes sweep's jobs run
+# the same sweep rules through sbatch): a cluster job costs ~8 s of Snakemake start-up.
+NO_TRADEOFF = "tradeoff: {small: {enabled: false}}\n"
+
+
 def test_tiny_study_through_slurm_equals_the_local_run(cluster, study, tmp_path):
     local = study[0] / "results" / "ci"
     work = tmp_path / "cluster"
-    res = snakemake(work, "--profile", str(PROFILE), "--configfile", str(CI_CONFIG))
+    cfg = tmp_path / "no_tradeoff.yaml"
+    cfg.write_text(NO_TRADEOFF)
+    res = snakemake(work, "--profile", str(PROFILE), *FAST_CHECKS, "--configfile",
+                    str(CI_CONFIG), str(cfg))
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-5000:]
     log = res.stdout + res.stderr
     # every job but the default target went through sbatch, each rule's at least once
@@ -71,7 +83,8 @@ def test_tiny_study_through_slurm_equals_the_local_run(cluster, study, tmp_path)
     assert "localrule simulate" not in log
     results = work / "results" / "ci"
     files = energy_files(results)
-    assert files == energy_files(local) and len(files) >= 30
+    assert files == [f for f in energy_files(local) if "tradeoff_small" not in f.parts]
+    assert len(files) >= 25
     assert submitted >= len(files) + 9, submitted
     differ = [str(f) for f in files if (results / f).read_bytes() != (local / f).read_bytes()]
     assert not differ, differ
@@ -95,6 +108,7 @@ def test_cancelled_job_is_resubmitted_and_resumes(cluster, tmp_path):
     work = tmp_path / "work"
     proc = subprocess.Popen([sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"),
                              "--directory", str(work), target, "--profile", str(PROFILE),
+                             *FAST_CHECKS,
                              "--configfile", str(CI_CONFIG), str(cfg)],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
     ckpt = work / "results" / "ci" / run / ".partial" / "checkpoint.npz"

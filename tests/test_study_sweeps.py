@@ -259,3 +259,32 @@ def test_a_bad_axis_value_stops_the_plan_naming_the_entry():
     cfg = _sweep_config(scenes=[{"name": "taylor_green", "axes": {"particle_radius": [0.04]}}])
     with pytest.raises(ConfigError, match="period"):      # too coarse for the periodic box
         validate_config(cfg)
+
+
+def test_frame_spectra_give_each_frame_its_own_spectrum(tmp_path):
+    """Two frames on the 16³ lattice's sites, each one Fourier mode: v_x = 0.3 sin(2y) at 1 s
+    and 0.1 sin(5y) at 2 s. Each frame's rows put its energy ½⟨|v|²⟩ = a²/4 in its own shell
+    (Σ E Δk, to the frames' float32: 1e-6) and nothing in the others (< 1e-12); a run without
+    frames has no rows."""
+    r = math.pi / 16
+    g = (np.arange(16) + 0.5) * 2 * math.pi / 16
+    x = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    frames = tmp_path / "frames"
+    frames.mkdir()
+    modes = {1.0: (0.3, 2), 2.0: (0.1, 5)}
+    index = []
+    for i, (time, (a, m)) in enumerate(modes.items()):
+        v = np.zeros_like(x)
+        v[:, 0] = a * np.sin(m * x[:, 1])
+        _save_polydata(frames / f"fluid_{i:05d}.vtp", x, {"velocity": v})
+        index.append({"time": time, "fluid": f"fluid_{i:05d}.vtp", "solids": None})
+    (frames / "frames.json").write_text(json.dumps(index))
+    cfg = {"particle_radius": r, "periodic": {"min": [0.0] * 3, "max": [2 * math.pi] * 3}}
+    spec = sweeps.frame_spectra(tmp_path, cfg)
+    assert sorted(spec["time"].unique()) == [1.0, 2.0]
+    for time, (a, m) in modes.items():
+        rows = spec[spec["time"] == time]
+        energy = rows["energy"].to_numpy() * 1.0            # Δk = 2π/(2π) = 1 1/m
+        assert energy[rows["k"].to_numpy() == m].sum() == pytest.approx(a * a / 4, rel=1e-6)
+        assert energy[rows["k"].to_numpy() != m].sum() < 1e-12
+    assert sweeps.frame_spectra(tmp_path / "none", cfg).empty

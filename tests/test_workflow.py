@@ -252,6 +252,15 @@ def test_the_small_sweeps_answer_in_the_report(study):
     assert len(box) == 2 and (box["dissipation_error"] > 0.1).all()
     assert box["peak_time"].between(0.5 - 1e-9, 1.5 + 1e-9).all()
     assert box["spectral_slope"].notna().all()
+    # every frame's spectrum (0, 1 and 2 s) of both runs, each holding the box's energy
+    spectra = pd.read_csv(tables / "tradeoff_small_spectra.csv")
+    assert set(spectra["path"]) == set(box["path"])
+    assert (spectra.groupby("path")["time"].unique().map(sorted).map(list)
+            == [[0.0, 1.0, 2.0]] * 2).all()
+    # Σ E Δk (Δk = 1 1/m): U²/8 on the start's lattice, then decaying frame by frame
+    total = spectra.groupby(["path", "time"])["energy"].sum().unstack("time")
+    assert ((total[0.0] - 0.125).abs() < 1.25e-4).all(), total
+    assert ((total[1.0] < total[0.0]) & (total[2.0] < total[1.0])).all(), total
     db = trade[trade["entry"] == "dam_break"]
     assert (db["reference"] == "(this run)").sum() == 1       # the finest none run
     assert db["energy_error"].notna().sum() == 3
@@ -607,6 +616,8 @@ def test_a_fourth_method_is_one_module_and_one_registration(tmp_path):
     cfg["figures"]["compare"] = {"velocity_damping": {"damping": 0.02}}
     cfg["extra_runs"] = []
     cfg["checks"]["radius"]["enabled"] = False
+    cfg["tradeoff"]["small"]["enabled"] = False       # the sweeps do not read the method
+    cfg["extremes"]["small"]["enabled"] = False
     (tmp_path / "vd.yaml").write_text(yaml.safe_dump(cfg))
     env = dict(os.environ, SPH_PLUGINS="vd_method",
                PYTHONPATH=os.pathsep.join([str(ROOT), str(tmp_path),

@@ -512,30 +512,42 @@ def _plain_log_ticks(ax):
         axis.set_minor_formatter(NullFormatter())
 
 
-def pareto(table, entry, scene, out, dpi=None, axis_columns=(), results=None):
+def pareto(table, entry, scene, out, dpi=None, axis_columns=(), results=None, spectra=None):
     """Error against cost (log–log), one marker per method family, the front drawn; one panel
     per error measure of the scene (entry: the sweep's scene entry). The 3-D Taylor–Green
-    vortex, given the results folder, adds a row: each finished run's −dE/dt and spectrum
-    beside the spectral reference's."""
+    vortex, given the results folder and its spectra table (turbulence_spectra), adds a row
+    of each finished run's −dE/dt and spectrum at 9 s beside the spectral reference's, and
+    rows of each setting's spectrum at every frame."""
     from .sweeps import MEASURE_TEXT, families, measures_of, pareto_front
     t = table[table["entry"] == entry] if len(table) else table
     measures = [m for m in measures_of(scene) if m in t]
-    curves = scene == "taylor_green_3d" and results is not None
-    nrow, ncol = (2, max(len(measures), 2)) if curves else (1, max(len(measures), 1))
-    fig, grid = plt.subplots(nrow, ncol, figsize=(5.4 * ncol, 4.2 * nrow), squeeze=False)
-    axes = grid[0]
+    curves = scene == "taylor_green_3d" and results is not None and spectra is not None
+    usual = {c: t[c].mode().iloc[0] for c in axis_columns if c in t and t[c].notna().any()}
     if curves:
-        turbulence_panels(grid[1][0], grid[1][1], t, results)
+        # 4 columns: the error panels and the curve panels two columns wide, then one small
+        # panel per setting's spectra over time
+        shown = _spectra_runs(t, spectra, usual)
+        nsmall = -(-max(len(shown), 1) // 4)
+        fig = plt.figure(figsize=(10.8, 8.4 + 2.6 * nsmall))
+        gs = fig.add_gridspec(2 + nsmall, 4, height_ratios=[4.2, 4.2] + [2.6] * nsmall)
+        axes = [fig.add_subplot(gs[0, 2 * i:2 * i + 2]) for i in range(2)]
+        rate, spec = fig.add_subplot(gs[1, :2]), fig.add_subplot(gs[1, 2:])
+        turbulence_panels(rate, spec, t, results, spectra)
+        small = [fig.add_subplot(gs[2 + i // 4, i % 4]) for i in range(max(len(shown), 1))]
+        spectra_over_time(small, shown, spectra)
         # one legend for both curve panels (they share colours and lines), below them
-        handles, labels = grid[1][0].get_legend_handles_labels()
-        extra = [(h, lab) for h, lab in zip(*grid[1][1].get_legend_handles_labels())
+        handles, labels = rate.get_legend_handles_labels()
+        extra = [(h, lab) for h, lab in zip(*spec.get_legend_handles_labels())
                  if lab not in labels]
         fig.legend(handles + [h for h, _ in extra], labels + [lab for _, lab in extra],
                    loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=3, fontsize=7)
+    else:
+        ncol = max(len(measures), 1)
+        fig, grid = plt.subplots(1, ncol, figsize=(5.4 * ncol, 4.2), squeeze=False)
+        axes = grid[0]
     if not measures or t.empty:
         _empty(axes[0], f"no trade-off runs of {entry}")
-    # the usual value of each axis (the one-at-a-time base): labels name only departures
-    usual = {c: t[c].mode().iloc[0] for c in axis_columns if c in t and t[c].notna().any()}
+    # usual: each axis's usual value (the one-at-a-time base); labels name only departures
     for ax, m in zip(axes, measures):
         ok = t[(t["status"] == "completed")]
         values = ok[m].astype(float) if len(ok) else pd.Series(dtype=float)
@@ -576,28 +588,44 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=(), results=None):
     save(fig, out, dpi)
 
 
-def turbulence_panels(ax_rate, ax_spec, t, results):
+def _box_n(cfg):
+    """Particles per side of a periodic box."""
+    return int(round((cfg["periodic"]["max"][0] - cfg["periodic"]["min"][0])
+                     / (2 * cfg["particle_radius"])))
+
+
+def _reference_spectra():
+    """(n of the reference, its spectra table or None)."""
+    from .sweeps import TURBULENCE_REFERENCE, TURBULENCE_SPECTRA
+    n_ref = TURBULENCE_REFERENCE.stem.rsplit("_", 1)[-1]
+    return n_ref, pd.read_csv(TURBULENCE_SPECTRA) if TURBULENCE_SPECTRA.is_file() else None
+
+
+def _nearest_frame(spec, at):
+    """The rows of a run's spectra table at its frame nearest `at` s."""
+    times = spec["time"].unique()
+    return spec[spec["time"] == times[np.argmin(np.abs(times - at))]]
+
+
+def turbulence_panels(ax_rate, ax_spec, t, results, spectra):
     """−dE/dt over 1 s windows of each finished run (colour: method, line: resolution) over
-    the spectral reference's, and each run's spectrum at the frame nearest 9 s over the
-    reference's at 9 s (docs/methods.md §8)."""
-    from .sweeps import (DISSIPATION_WINDOW, SPECTRUM_TIME, TURBULENCE_REFERENCE,
-                         TURBULENCE_SPECTRA, box_spectrum, specific_energy, turbulence_reference)
+    the spectral reference's, and each run's spectrum at the frame nearest 9 s (from the
+    spectra table, turbulence_spectra) over the reference's at 9 s (docs/methods.md §8)."""
+    from .sweeps import DISSIPATION_WINDOW, SPECTRUM_TIME, specific_energy, turbulence_reference
     from .spectra import windowed_dissipation_rate
     ref = turbulence_reference()
-    n_ref = TURBULENCE_REFERENCE.stem.rsplit("_", 1)[-1]
+    n_ref, ref_spec = _reference_spectra()
     ax_rate.plot(ref["window_time"], ref["dissipation"], color="k", lw=2.2,
                  label=f"spectral {n_ref}³ (reference)")
     ax_rate.plot(ref["time"], ref["enstrophy_dissipation"], color="k", lw=0.8, ls=":",
                  label="its 2ν⟨½|∇×v|²⟩")
     ax_rate.plot([ref["peak_time"]], [ref["peak_dissipation"]], marker="*", ms=11, color="k",
                  ls="none", label="512³ DNS's peak (van Rees et al. 2011)")
-    if TURBULENCE_SPECTRA.is_file():
-        s = pd.read_csv(TURBULENCE_SPECTRA)
-        col = f"E_t{SPECTRUM_TIME:g}"
-        if col in s:
-            keep = (s["k"] > 0) & (s[col] > 0)
-            ax_spec.loglog(s["k"][keep], s[col][keep], color="k", lw=2.2,
-                           label=f"spectral {n_ref}³ (reference)")
+    col = f"E_t{SPECTRUM_TIME:g}"
+    if ref_spec is not None and col in ref_spec:
+        keep = (ref_spec["k"] > 0) & (ref_spec[col] > 0)
+        ax_spec.loglog(ref_spec["k"][keep], ref_spec[col][keep], color="k", lw=2.2,
+                       label=f"spectral {n_ref}³ (reference)")
     styles = ["-", "--", ":", "-."]
     radii = sorted({float(r) for r in t["particle_radius"].dropna()}) if len(t) else []
     done = t[t["status"] == "completed"] if len(t) else t
@@ -607,22 +635,20 @@ def turbulence_panels(ax_rate, ax_spec, t, results):
         run_dir = Path(results) / row["path"]
         cfg = json.loads((run_dir / "run.json").read_text())["config"]
         energy = pd.read_csv(run_dir / "energy.csv")
-        n = int(round((cfg["periodic"]["max"][0] - cfg["periodic"]["min"][0])
-                      / (2 * cfg["particle_radius"])))
         ls = styles[radii.index(float(row["particle_radius"])) % len(styles)] \
             if float(row["particle_radius"]) in radii else "-"
         c = color_of(row["method"]) or "#333333"
-        name = f"{row['label']}, {n}³" + "".join(
+        name = f"{row['label']}, {_box_n(cfg)}³" + "".join(
             f", {k.split('.')[-1].replace('_factor', '')} {row[k]:g}" for k in varied)
         tt, e, _ = specific_energy(energy, cfg)
         if tt[-1] - tt[0] >= DISSIPATION_WINDOW:
             tc, eps = windowed_dissipation_rate(tt, e, DISSIPATION_WINDOW)
             ax_rate.plot(tc, eps, color=c, ls=ls, lw=1, label=name)
-        spec = box_spectrum(run_dir, cfg)
-        if spec is not None:
-            _, k, ek, _ = spec
-            keep = ek > 0
-            ax_spec.loglog(k[keep], ek[keep], color=c, ls=ls, lw=1, label=name)
+        spec = spectra[spectra["path"] == row["path"]]
+        if len(spec):
+            at = _nearest_frame(spec, SPECTRUM_TIME)
+            keep = at["energy"] > 0
+            ax_spec.loglog(at["k"][keep], at["energy"][keep], color=c, ls=ls, lw=1, label=name)
     ax_rate.set_xlabel("t (s)")
     ax_rate.set_ylabel(f"−dE/dt over {DISSIPATION_WINDOW:g} s windows (m²/s³)")
     ax_rate.set_title("Dissipation rate against the spectral reference")
@@ -633,6 +659,63 @@ def turbulence_panels(ax_rate, ax_spec, t, results):
     ax_spec.set_xlabel("k (1/m)")
     ax_spec.set_ylabel("E(k) (m³/s²)")
     ax_spec.set_title(f"Energy spectrum at the frame nearest {SPECTRUM_TIME:g} s")
+
+
+def _spectra_runs(t, spectra, usual):
+    """The rows of t drawn over time: per setting (label), its run at the entry's finest
+    radius with frames, at the usual value of the other axes where it has one."""
+    if not len(t) or spectra is None or not len(spectra):
+        return []
+    framed = t[t["path"].isin(set(spectra["path"]))]
+    if not len(framed):
+        return []
+    finest = framed[framed["particle_radius"] == framed["particle_radius"].min()]
+    shown = []
+    for label in dict.fromkeys(finest["label"]):
+        rows = finest[finest["label"] == label]
+        at_usual = rows
+        for c, v in usual.items():
+            if c != "particle_radius" and c in rows and (rows[c] == v).any():
+                at_usual = at_usual[at_usual[c] == v]
+        shown.append((at_usual if len(at_usual) else rows).iloc[0])
+    return shown
+
+
+def spectra_over_time(axes, rows, spectra):
+    """One panel per run (rows of the sweep table): its spectrum at every frame after the
+    start, coloured by time, over the reference's spectra (black; solid: 9 s, dashed: 5 s)."""
+    n_ref, ref_spec = _reference_spectra()
+    if not rows:
+        _empty(axes[0], "no 3-D Taylor–Green run wrote frames")
+        return
+    t_end = max(float(spectra["time"].max()), 1e-9)
+    cmap = plt.get_cmap("viridis")
+    for ax, row in zip(axes, rows):
+        spec = spectra[spectra["path"] == row["path"]]
+        for time, frame in spec.groupby("time"):
+            keep = frame["energy"] > 0
+            if time > 0 and keep.any():
+                ax.loglog(frame["k"][keep], frame["energy"][keep], lw=0.9,
+                          color=cmap(time / t_end))
+        for col, ls in (("E_t5", "--"), ("E_t9", "-")):
+            if ref_spec is not None and col in ref_spec:
+                keep = (ref_spec["k"] > 0) & (ref_spec[col] > 0)
+                ax.loglog(ref_spec["k"][keep], ref_spec[col][keep], color="k", lw=1.2, ls=ls)
+        n = int(round(float(row["n_fluid"]) ** (1 / 3)))
+        cfl = f", CFL {row['cfl_factor']:g}" if "cfl_factor" in row and \
+            pd.notna(row["cfl_factor"]) else ""
+        state = "" if row["status"] == "completed" else f" ({row['status']})"
+        ax.set_title(f"{row['label']}, {n}³{cfl}{state}", fontsize=7.5)
+        ax.set_xlabel("k (1/m)", fontsize=7)
+        ax.set_ylim(1e-8, 0.3)
+        ax.tick_params(labelsize=6.5)
+    axes[0].set_ylabel("E(k) (m³/s²)", fontsize=7)
+    sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0, t_end))
+    bar = axes[-1].figure.colorbar(sm, ax=axes[len(rows) - 1], pad=0.02)
+    bar.set_label("frame time t (s)", fontsize=7)
+    bar.ax.tick_params(labelsize=6.5)
+    for ax in axes[len(rows):]:
+        ax.set_axis_off()
 
 
 def stability_map(table, entry, axis, out, readings=(), dpi=None):

@@ -159,23 +159,58 @@ def specific_energy(energy, cfg):
             2 * cfg["viscosity"] * energy["enstrophy"].to_numpy() / mass)
 
 
+def frame_spectrum(fluid_file, cfg):
+    """(k, E(k), n) of one frame's fluid particles on an n³ grid of one node per particle
+    spacing, its nodes on the start's lattice sites (`centered`: half a spacing in from the
+    box's edge). The grid's cloud-in-cell mean is a low-pass filter for particles off its
+    nodes: half a spacing off, it halves E at k = n/4 and steepens the slope over
+    2 ≤ k ≤ n/4 by 0.45 (tests/test_study_sweeps.py)."""
+    x, arrays = read_points(fluid_file)
+    per = cfg["periodic"]
+    length = per["max"][0] - per["min"][0]
+    n = int(round(length / (2 * cfg["particle_radius"])))
+    lo = np.array(per["min"], dtype=float) + cfg["particle_radius"]
+    k, e = energy_spectrum(x.astype(float), arrays["velocity"].astype(float), lo, length, n)
+    return k, e, n
+
+
 def box_spectrum(run_dir, cfg, at=SPECTRUM_TIME):
-    """(frame time, k, E(k), n) of the frame nearest `at` s, on an n³ grid of one node per
-    particle spacing, or None without frames. The grid's cloud-in-cell mean is a low-pass
-    filter for particles off its nodes: half a spacing off, it halves E at k = n/4 and
-    steepens the slope over 2 ≤ k ≤ n/4 by 0.45 (tests/test_study_sweeps.py)."""
+    """(frame time, k, E(k), n) of the frame nearest `at` s (frame_spectrum), or None
+    without frames."""
     frames = frame_list(run_dir)
     if not frames:
         return None
     time, fluid, _ = min(frames, key=lambda f: abs(f[0] - at))
-    x, arrays = read_points(fluid)
-    per = cfg["periodic"]
-    length = per["max"][0] - per["min"][0]
-    n = int(round(length / (2 * cfg["particle_radius"])))
-    # nodes on the start's lattice sites (`centered`: half a spacing in from the box's edge)
-    lo = np.array(per["min"], dtype=float) + cfg["particle_radius"]
-    k, e = energy_spectrum(x.astype(float), arrays["velocity"].astype(float), lo, length, n)
-    return time, k, e, n
+    return (time, *frame_spectrum(fluid, cfg))
+
+
+def frame_spectra(run_dir, cfg):
+    """Every frame's spectrum (frame_spectrum) as rows time (s), k (1/m), energy (E(k),
+    m³/s²); no rows without frames."""
+    parts = []
+    for time, fluid, _ in frame_list(run_dir):
+        k, e, _ = frame_spectrum(fluid, cfg)
+        parts.append(pd.DataFrame({"time": time, "k": k, "energy": e}))
+    return pd.concat(parts, ignore_index=True) if parts else \
+        pd.DataFrame(columns=["time", "k", "energy"])
+
+
+def turbulence_spectra(plan, results, variant):
+    """The spectrum of every frame of every 3-D Taylor–Green run of a trade-off variant that
+    wrote frames (diverged runs up to their last frame): rows path, status, time, k, energy;
+    the variant's table (tradeoff_table) names each path's method and settings."""
+    parts = []
+    for r in sweep_runs(plan, "tradeoff", variant):
+        if r.scene != "taylor_green_3d":
+            continue
+        meta, _ = read_run(results, r)
+        if meta is None:
+            continue
+        spec = frame_spectra(Path(results) / r.path, meta["config"])
+        parts.append(spec.assign(path=r.path, status=meta.get("status"))
+                     [["path", "status", "time", "k", "energy"]])
+    return pd.concat(parts, ignore_index=True) if parts else \
+        pd.DataFrame(columns=["path", "status", "time", "k", "energy"])
 
 
 def turbulence_measures(run_dir, meta, energy, reference=None):

@@ -100,5 +100,20 @@ def sweep_inputs(variant, sweep=None):
     return {"tables": tables, "figures": figures}
 
 
+def turbulence_runs(variant):
+    """The trade-off variant's 3-D Taylor–Green runs (their frames give the spectra table)."""
+    return [r for r in PLAN.group(f"tradeoff_{variant}") if r.scene == "taylor_green_3d"]
+
+
+def spectra_input(wildcards):
+    """A trade-off figure's spectra table: only the 3-D Taylor–Green entry's figure reads it."""
+    if wildcards.sweep != "tradeoff":
+        return []
+    scene = next(sc["name"] for sc in config["tradeoff"][wildcards.variant]["scenes"]
+                 if entry_id(sc) == wildcards.entry)
+    return [f"{RESULTS}/tables/tradeoff_{wildcards.variant}_spectra.csv"] \
+        if scene == "taylor_green_3d" else []
+
+
 def get_final_output():
     return [f"{RESULTS}/report/index.html"]

@@ -24,12 +24,29 @@ rule sweep_table:
         "../scripts/sweep_table.py"
 
 
+# every frame's energy spectrum of a trade-off variant's 3-D Taylor–Green runs
+rule turbulence_spectra:
+    input:
+        runs=lambda w: run_files(turbulence_runs(w.variant)),
+        frames=lambda w: run_files(turbulence_runs(w.variant), "frames"),
+        code=STUDY_CODE,
+    output:
+        f"{RESULTS}/tables/tradeoff_{{variant}}_spectra.csv",
+    wildcard_constraints:
+        variant="|".join(VARIANTS),
+    log:
+        f"{LOGS}/turbulence_spectra_{{variant}}.log",
+    script:
+        "../scripts/turbulence_spectra.py"
+
+
 rule sweep_figure:
     input:
         table=f"{RESULTS}/tables/{{sweep}}_{{variant}}.csv",
         readings=rules.readings.output.vc,
         style=str(REPORTS / "sph.mplstyle"),
         turbulence_reference=TURBULENCE_REFERENCE,
+        spectra=spectra_input,
         code=STUDY_CODE,
     output:
         f"{RESULTS}/figures/{{sweep}}_{{variant}}_{{entry}}.png",

@@ -16,9 +16,13 @@ dpi = snakemake.params.dpi  # noqa: F821
 cfg = plan.config[w.sweep][w.variant]
 entry = next(sc for sc in cfg["scenes"] if entry_id(sc) == w.entry)
 if w.sweep == "tradeoff":
+    # the 3-D Taylor–Green entry's spectra table (rule turbulence_spectra); none for the others
+    files = [i.spectra] if isinstance(i.spectra, str) else list(i.spectra)
+    spectra = [pd.read_csv(f) for f in files]
     pareto(table, w.entry, entry["name"], snakemake.output[0], dpi,  # noqa: F821
            axis_columns=list(sweep_axes(cfg, entry)),
-           results=study_results(snakemake.config))  # noqa: F821  (the runs' curves)
+           results=study_results(snakemake.config),  # noqa: F821  (the runs' curves)
+           spectra=spectra[0] if spectra else None)
 else:
     # the map's y axis: the entry's first axis that is not a turbulence parameter
     axis = next(iter(sweep_axes(cfg, entry)), None)
