@@ -255,8 +255,8 @@ def test_the_small_sweeps_answer_in_the_report(study):
     # every frame's spectrum (0, 1 and 2 s) of both runs, each holding the box's energy
     spectra = pd.read_csv(tables / "tradeoff_small_spectra.csv")
     assert set(spectra["path"]) == set(box["path"])
-    assert (spectra.groupby("path")["time"].unique().map(sorted).map(list)
-            == [[0.0, 1.0, 2.0]] * 2).all()
+    times = {path: sorted(rows["time"].unique()) for path, rows in spectra.groupby("path")}
+    assert all(t == [0.0, 1.0, 2.0] for t in times.values()), times
     # Σ E Δk (Δk = 1 1/m): U²/8 on the start's lattice, then decaying frame by frame
     total = spectra.groupby(["path", "time"])["energy"].sum().unstack("time")
     assert ((total[0.0] - 0.125).abs() < 1.25e-4).all(), total

@@ -104,27 +104,45 @@ def lattice_counts(st):
     return [int(round(p / st.spacing)) for p in st.period]
 
 
-def zone_scan(st, profile):
-    """β over the lattice's whole Brillouin zone: every wavevector m with 0 ≤ m_a ≤ N_a/2 (its
-    negative gives the same waves), and on a square cross-section only m_y ≤ m_x (the lattice's
-    symmetry). Returns {"beta_min", "m_min", "beta_max", "m_max"}: the extreme real parts of
-    the eigenvalues of response_matrix, and where they are."""
+def zone_wavevectors(st):
+    """The wavevectors m of zone_scan, in its order: 0 ≤ m_a ≤ N_a/2 (a negative m gives the
+    same waves), on a square cross-section only m_y ≤ m_x (the lattice's symmetry), m ≠ 0."""
     nx, ny, nz = lattice_counts(st)
-    out = {"beta_min": math.inf, "m_min": None, "beta_max": -math.inf, "m_max": None}
-    for mx in range(nx // 2 + 1):
-        for my in range(ny // 2 + 1):
-            if nx == ny and my > mx:
-                continue
-            for mz in range(nz // 2 + 1):
-                if mx == my == mz == 0:
-                    continue                       # uniform δω: no curl to respond with
-                M, _ = response_matrix(st, profile, (mx, my, mz))
-                beta = np.linalg.eigvals(M).real
-                if beta.min() < out["beta_min"]:
-                    out["beta_min"], out["m_min"] = float(beta.min()), (mx, my, mz)
-                if beta.max() > out["beta_max"]:
-                    out["beta_max"], out["m_max"] = float(beta.max()), (mx, my, mz)
-    return out
+    return [(mx, my, mz) for mx in range(nx // 2 + 1) for my in range(ny // 2 + 1)
+            for mz in range(nz // 2 + 1)
+            if not (nx == ny and my > mx) and (mx, my, mz) != (0, 0, 0)]
+
+
+def zone_scan(st, profile):
+    """β over the lattice's whole Brillouin zone (zone_wavevectors; m = 0, a uniform δω, has no
+    curl to respond with). Returns {"beta_min", "m_min", "beta_max", "m_max"}: the extreme real
+    parts of the eigenvalues of the response at each m, and the first m (in the scan's order)
+    within 1e-9 of each.
+
+    The response is translation-invariant on the regular periodic lattice, so three impulses
+    give it all: with G_a(x_j − x_0) the response at particle j to δω = e_a at particle 0, a
+    wave e_a e^(ik·x) answers with e^(ik·x_j) Σ_j G_a(x_j − x_0) e^(−ik·(x_j − x_0)). That 3 × 3
+    matrix per k has the eigenvalues of response_matrix's 6 × 6 real one (with their
+    conjugates), which tests/test_turbulence.py checks at the extreme modes."""
+    n = st.n
+    impulse = []
+    for a in range(3):
+        dw = np.zeros_like(st.v)
+        dw[0, a] = 1.0
+        impulse.append(_response(st, profile, dw)[:n])
+    G = np.stack(impulse, axis=2)                   # G[j, b, a]: component b at j of e_a at 0
+    rel = st.x[:n] - st.x[0]
+    ms = zone_wavevectors(st)
+    k = 2 * math.pi * np.asarray(ms, dtype=float) / np.asarray(st.period, dtype=float)
+    lo, hi = np.empty(len(ms)), np.empty(len(ms))
+    for i in range(len(ms)):
+        phase = np.exp(-1j * (rel @ k[i]))
+        beta = np.linalg.eigvals(np.einsum("j,jba->ba", phase, G)).real
+        lo[i], hi[i] = beta.min(), beta.max()
+    i_min = int(np.flatnonzero(lo <= lo.min() + 1e-9 * max(1.0, abs(lo.min())))[0])
+    i_max = int(np.flatnonzero(hi >= hi.max() - 1e-9 * max(1.0, abs(hi.max())))[0])
+    return {"beta_min": float(lo[i_min]), "m_min": ms[i_min],
+            "beta_max": float(hi[i_max]), "m_max": ms[i_max]}
 
 
 def eigenmode(st, profile, m, which):
