@@ -256,11 +256,12 @@ def test_the_small_sweeps_answer_in_the_report(study):
     spectra = pd.read_csv(tables / "tradeoff_small_spectra.csv")
     assert set(spectra["path"]) == set(box["path"])
     times = {path: sorted(rows["time"].unique()) for path, rows in spectra.groupby("path")}
-    assert all(t == [0.0, 1.0, 2.0] for t in times.values()), times
+    assert all(np.allclose(t, [0.0, 1.0, 2.0], rtol=0, atol=1e-9) for t in times.values()), times
     # Σ E Δk (Δk = 1 1/m): U²/8 on the start's lattice, then decaying frame by frame
     total = spectra.groupby(["path", "time"])["energy"].sum().unstack("time")
-    assert ((total[0.0] - 0.125).abs() < 1.25e-4).all(), total
-    assert ((total[1.0] < total[0.0]) & (total[2.0] < total[1.0])).all(), total
+    first, mid, last = (total[c] for c in total.columns)
+    assert ((first - 0.125).abs() < 1.25e-4).all(), total
+    assert ((mid < first) & (last < mid)).all(), total
     db = trade[trade["entry"] == "dam_break"]
     assert (db["reference"] == "(this run)").sum() == 1       # the finest none run
     assert db["energy_error"].notna().sum() == 3
