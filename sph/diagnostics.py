@@ -93,6 +93,28 @@ def hydrostatic_fit(x, p, box_min, box_max, radius, support, up=1):
     return float(p_floor), float(slope), float(depth)
 
 
+def collapse_start(sim, box_min, box_max, end_time, early=0.005):
+    """Step a column released in the tank [box_min, box_max] (open at the top) to end_time.
+    Returns the largest rise of E_kin + E_pot over its start (a fraction of it), E_kin/E_pot
+    at the first step at or after `early` s, and the most fluid particles outside the tank's
+    floor and side walls at once."""
+    st = sim.st
+    lo, hi = np.asarray(box_min, float), np.asarray(box_max, float)
+    e = energies(st, None)
+    e0 = e["kinetic_energy"] + e["potential_energy"]
+    rise, outside, start = -1.0, 0, None
+    while st.time < end_time - 1e-12:
+        sim.step()
+        e = energies(st, None)
+        rise = max(rise, (e["kinetic_energy"] + e["potential_energy"] - e0) / e0)
+        if start is None and st.time >= early:
+            start = e["kinetic_energy"] / e["potential_energy"]
+        x = st.x[:st.n]
+        outside = max(outside, int((np.any(x < lo, axis=1)
+                                    | np.any(x[:, [0, 2]] > hi[[0, 2]], axis=1)).sum()))
+    return {"energy_rise": rise, "start_ratio": start, "outside": outside}
+
+
 def energy_budget(sim, steps):
     """Step sim `steps` times, phase by phase, and account for the change of the fluid's
     kinetic energy (J) per stage: the divergence-free solve; the turbulence method's direct

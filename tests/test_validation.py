@@ -91,32 +91,48 @@ def test_taylor_green_decays_near_the_exact_decay_from_both_sides():
     assert np.all(np.diff(d.kinetic_energy) <= 1e-9 * d.kinetic_energy[0])
 
 
-def test_thin_tank_starts_without_an_eruption():
+@pytest.mark.parametrize("spacing", [1.0, 2.0])
+def test_thin_tank_starts_without_an_eruption(spacing):
     """A column at rest with its first layers one spacing from the walls (the default inset
     placement) collapses smoothly: E_kin + E_pot never exceeds its start (1 % allowed), E_kin at
-    5 ms is below 1 % of E_pot (the free fall has barely begun), and no particle leaves the
-    tank over 0.2 s (the front reaches the far wall at ~0.19 s). Before the wall density
-    factor γ: E_kin = 0.131 J against E_pot = 0.097 J at 5 ms, diverged at 0.14 s."""
-    from sph import diagnostics
+    5 ms is at most 0.2 % of E_pot (the free fall has barely begun), and no particle leaves the
+    tank over 0.2 s (the front reaches the far wall at ~0.19 s), with the walls sampled at r
+    and at d (boundary_spacing 2; measured E_kin/E_pot at 5 ms: 0.00184 and 0.00191). Before
+    the wall density factor γ: E_kin = 0.131 J against E_pot = 0.097 J at 5 ms, diverged at
+    0.14 s."""
     from sph.simulate import Simulation
-    scene = load_scene("thin_tank")
-    sim = Simulation(scene)
-    st = sim.st
+    scene = load_scene("thin_tank", [("boundary_spacing", spacing)])
     tank = scene["boundaries"][0]
-    lo, hi = np.array(tank["min"]), np.array(tank["max"])
-    e = diagnostics.energies(st, None)
-    e0 = e["kinetic_energy"] + e["potential_energy"]
-    worst, outside, early = -1.0, 0, None
-    while st.time < scene["end_time"] - 1e-12:
-        sim.step()
-        e = diagnostics.energies(st, None)
-        worst = max(worst, (e["kinetic_energy"] + e["potential_energy"] - e0) / e0)
-        if early is None and st.time >= 0.005:
-            early = e["kinetic_energy"] / e0
-        x = st.x[:st.n]
-        outside = max(outside, int((np.any(x < lo, axis=1)
-                                    | np.any(x[:, [0, 2]] > hi[[0, 2]], axis=1)).sum()))
-    assert worst <= 0.01 and early < 0.01 and outside == 0, (worst, early, outside)
+    c = diagnostics.collapse_start(Simulation(scene), tank["min"], tank["max"],
+                                   scene["end_time"])
+    assert c["energy_rise"] <= 0.01 and c["start_ratio"] <= 0.002 and c["outside"] == 0, c
+
+
+@pytest.mark.parametrize("spacing, tolerance", [(1.0, 1e-5), (1.5, 1e-2), (2.0, 1e-5)])
+def test_wall_density_factor_starts_the_floor_layer_at_rest_density(spacing, tolerance):
+    """γ follows the walls' sampling: the hydrostatic column's first layer above the floor
+    (away from the side walls) starts at ρ0 whatever boundary_spacing samples the walls. At 1
+    and 2 the walls' samples lie on the fluid's lattice, as on γ's flat patch (measured 1 −
+    1.2e-6 and 1 + 4e-16); at 1.5 they do not (0.9953-0.9958). γ of spacing 1 on walls
+    sampled at 2 (1.095 for 0.850) starts that layer 4.3 % dense. The walls hold 1/s² as many
+    particles."""
+    from sph.simulate import Simulation
+    counts = {}
+    for s in (1.0, spacing):
+        scene = load_scene("hydrostatic", [("boundary_spacing", s)])
+        sim = Simulation(scene)
+        counts[s] = len(sim.st.xb)
+    st = sim.st
+    sim.neighbor_search()
+    sim.compute_density()
+    x, rho = st.x[:st.n], st.rho[:st.n] / st.density0
+    lo, hi = (np.array(scene["boundaries"][0][k]) for k in ("min", "max"))
+    d, h = st.spacing, st.support
+    away = np.all((x[:, [0, 2]] > lo[[0, 2]] + h + d) & (x[:, [0, 2]] < hi[[0, 2]] - h - d), axis=1)
+    floor = away & (np.abs(x[:, 1] - (lo[1] + d)) < 1e-6 * d)
+    assert floor.sum() >= 25
+    assert np.abs(rho[floor] - 1).max() < tolerance, (rho[floor].min(), rho[floor].max())
+    assert counts[spacing] == pytest.approx(counts[1.0] / spacing ** 2, rel=0.2), counts
 
 
 def _decay_rate(nu):

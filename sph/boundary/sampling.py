@@ -87,14 +87,15 @@ def cylinder_surface(center, radius, height, s, axis=1):
     return np.concatenate([p, disk(center, radius - s, s, axis), disk(top, radius - s, s, axis)])
 
 
-# Sheets r apart that sample each solid, on its solid side: one sheet lets a particle that
+# Sheets s apart that sample each solid, on its solid side: one sheet lets a particle that
 # overshoots at impact slip through (the thin-tank run-up at the far wall did, by 0.05 d);
 # a second sheet behind it stops that. Solid blocks: nested shells down to one support deep.
-SHEETS = {"box_walls": 2, "cylinder_walls": 2, "sphere": 2, "hemisphere": 2, "box": 5}
+SHEETS = {"box_walls": 2, "cylinder_walls": 2, "sphere": 2, "hemisphere": 2}
 
 
-def sample_shape(shape, s):
-    """(boundary points, number of sheets) for one validated shape table."""
+def sample_shape(shape, s, support):
+    """(boundary points, number of sheets) for one validated shape table, sampled at spacing
+    s; support: the kernel's h, the depth of a solid block's shells."""
     t = shape["type"]
     if t == "box_walls":
         lo, hi = np.asarray(shape["min"], float), np.asarray(shape["max"], float)
@@ -112,7 +113,7 @@ def sample_shape(shape, s):
         # that crosses the surface still meets boundary density (no tunnelling)
         lo, hi = np.asarray(shape["min"], float), np.asarray(shape["max"], float)
         shells = []
-        for k in range(SHEETS[t]):
+        for k in range(int(support / s + 1e-9) + 1):
             a, b = lo + k * s, hi - k * s
             if np.any(b - a < s):
                 break

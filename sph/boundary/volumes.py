@@ -21,16 +21,18 @@ CHUNK = 32768   # query points per neighbour list: bounds the set-up's memory
 
 
 @functools.lru_cache(maxsize=None)
-def wall_density_factor(sheets):
+def wall_density_factor(sheets, spacing=1.0):
     """γ: the factor on Akinci's V_b that makes a cubic fluid lattice (spacing d, mass ρ0 d³)
-    whose first layer lies one spacing d from a flat wall of `sheets` sheets r = d/2 apart start
-    at ρ0 there. A constant of the kernel and the sampling (cubic spline, h = 2d: 0.699 for one
-    sheet, 1.095 for two), computed here on a flat patch (r = 1). With one sheet and γ = 1 that
-    layer starts 6.4 % over ρ0 (edges 11 %, corners 15 %), and the first density solve expels
-    the excess in one step: the start-up eruption."""
+    whose first layer lies one spacing d from a flat wall of `sheets` sheets, sampled and
+    stacked `spacing`·r apart (r = d/2), start at ρ0 there. A constant of the kernel and the
+    sampling (cubic spline, h = 2d, spacing r: 0.699 for one sheet, 1.095 for two), computed
+    here on a flat patch (r = 1). With one sheet and γ = 1 that layer starts 6.4 % over ρ0
+    (edges 11 %, corners 15 %), and the first density solve expels the excess in one step:
+    the start-up eruption."""
     r, d, h = 1.0, 2.0, 4.0
-    g = np.arange(-24, 25) * r                               # the wall: y = 0, −r, ...
-    wall = np.concatenate([np.stack(np.meshgrid(g, [-k * r], g, indexing="ij"), axis=-1)
+    s = spacing * r
+    g = np.arange(-24, 25) * s                               # the wall: y = 0, −s, ...
+    wall = np.concatenate([np.stack(np.meshgrid(g, [-k * s], g, indexing="ij"), axis=-1)
                            .reshape(-1, 3) for k in range(sheets)])
     f = np.arange(-12, 13) * d                               # the fluid: y = d, 2d, ...
     fluid = np.stack(np.meshgrid(f, d * np.arange(1, 5), f, indexing="ij"), axis=-1).reshape(-1, 3)

@@ -106,10 +106,10 @@ def build_scene(scene):
     initial_velocity(scene, x, v)
     pts, body, gamma = [], [], []
     for n, shape in enumerate(scene["boundaries"]):
-        p, sheets = sample_shape(shape, r)
+        p, sheets = sample_shape(shape, scene["boundary_spacing"] * r, 4 * r)
         pts.append(p)
         body.append(np.full(len(p), n, dtype=np.int32))
-        gamma.append(np.full(len(p), wall_density_factor(sheets)))
+        gamma.append(np.full(len(p), wall_density_factor(sheets, scene["boundary_spacing"])))
     xb = np.concatenate(pts) if pts else np.zeros((0, 3))
     body = np.concatenate(body) if body else np.zeros(0, dtype=np.int32)
     gamma = np.concatenate(gamma) if gamma else np.zeros(0)

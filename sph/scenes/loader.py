@@ -238,20 +238,22 @@ def _check_particle_count(scene):
             f"allowed: at most {MAX_PARTICLES:.3g} fluid particles (raise particle_radius or "
             f"shrink the blocks)")
     area = 0.0
+    s = scene["boundary_spacing"] * r                  # the solids' sampling (sample_shape)
+    shells = int(4 * r / s + 1e-9) + 1                 # a block's shells, one support deep
     for b in scene["boundaries"]:
         t = b["type"]
         if t in ("box_walls", "box"):
             e = [abs(hi - lo) + r for lo, hi in zip(b["min"], b["max"])]
-            area += 2 * (e[0] * e[1] + e[1] * e[2] + e[0] * e[2]) * (5 if t == "box" else 1)
+            area += 2 * (e[0] * e[1] + e[1] * e[2] + e[0] * e[2]) * (shells if t == "box" else 1)
         elif t == "sphere":
             area += 4 * math.pi * (b["radius"] + r) ** 2
         elif t == "hemisphere":
             area += 3 * math.pi * (b["radius"] + r) ** 2
         elif t == "cylinder_walls":
             area += 2 * math.pi * (b["radius"] + r) * (b["height"] + b["radius"] + 2 * r)
-    boundary = area / r ** 2
+    boundary = area / s ** 2
     if boundary > MAX_PARTICLES:
         raise ConfigError(
             f"particle_radius: {r:g} m samples the boundaries with about {boundary:.3g} "
             f"particles; allowed: at most {MAX_PARTICLES:.3g} (raise particle_radius or "
-            f"shrink the boundaries)")
+            f"boundary_spacing, or shrink the boundaries)")

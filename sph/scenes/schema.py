@@ -57,6 +57,10 @@ def scene_schema(method=None):
         "end_time": Key("float", 1.0, "simulated duration", "s", lo=0, lo_open=True, hi=1e6),
         "output_interval": Key("float", 0.02, "time between rows of energy.csv", "s", lo=0,
                                lo_open=True, hi=1e6),
+        "boundary_spacing": Key("float", 1.0, "spacing of the solids' samples and of their "
+                                "sheets, in particle radii r (1: r = d/2; 2: the fluid's "
+                                "spacing d, about 4× fewer boundary particles: docs/methods.md "
+                                "§1.3)", "", lo=1, hi=2),
         "density0": Key("float", 1000.0, "rest density ρ0", "kg/m³", lo=0, lo_open=True),
         "fluid_volume_factor": Key("float", 1.0, "fluid particle volume V = factor·d³ and mass "
                                    "m = ρ0·V (1: a cubic lattice at spacing d is at rest density; "

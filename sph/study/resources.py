@@ -45,7 +45,8 @@ def particle_counts(scene):
 
 
 def _geometry(scene):
-    keys = ("particle_radius", "fluid_blocks", "boundaries", "emitter", "end_time")
+    keys = ("particle_radius", "boundary_spacing", "fluid_blocks", "boundaries", "emitter",
+            "end_time")
     return {k: scene[k] for k in keys}
 
 
@@ -59,7 +60,8 @@ def _counts(geometry_json):
     fluid = sum(len(fluid_lattice(block, 2 * r)) for block in g["fluid_blocks"])
     if g["emitter"]["enabled"]:
         fluid += Emitter(g["emitter"], 2 * r).capacity(g["end_time"])
-    boundary = sum(len(sample_shape(shape, r)[0]) for shape in g["boundaries"])
+    s = g["boundary_spacing"] * r
+    boundary = sum(len(sample_shape(shape, s, 4 * r)[0]) for shape in g["boundaries"])
     return fluid, boundary
 
 
