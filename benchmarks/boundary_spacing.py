@@ -12,9 +12,9 @@ For each spacing s (in particle radii r; 1 is the default, 2 the fluid's spacing
   particles outside the tank over 0.2 s), the dam break's kinetic energy (its peak and at
   0.5 s) and the fluid particles inside a falling block at 1 s (the blocks' shells leak).
 
-The children run before the accuracy runs, which run in this process: Linux carries a
-parent's peak resident set into its child's ru_maxrss across exec, so a child started after
-the parent has grown reads at least the parent's size.
+The children are forked by a bare interpreter (dam_break.LAUNCHER): Linux starts a new
+process's ru_maxrss at the size of the process that forked it, so a child of this script
+after its in-process runs (~330 MB) would read at least that.
 
 Writes OUT/boundary_spacing.md and .csv (OUT = benchmarks/results).
 
@@ -26,12 +26,9 @@ import csv
 import io
 import json
 import math
-import os
 import shutil
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +37,7 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from dam_break import run_child  # noqa: E402
 from sph import diagnostics  # noqa: E402
 from sph.outputs import atomic_write_text, results_header  # noqa: E402
 from sph.runner import run  # noqa: E402
@@ -51,16 +49,6 @@ COST_RUNS = {   # label: (scene, --set overrides)
     "falling blocks (paper scale), 1 s": ("falling_blocks", ["scale=paper", "end_time=1.0",
                                                              "frames.fps=1"]),
 }
-
-
-def run_child(argv, log_path):
-    """(exit status, peak RSS MB, wall s) of one child process alone."""
-    t0 = time.perf_counter()
-    with open(log_path, "wb") as log:
-        p = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
-        _, status, ru = os.wait4(p.pid, 0)
-    p.returncode = os.waitstatus_to_exitcode(status)
-    return p.returncode, ru.ru_maxrss / 1024.0, time.perf_counter() - t0
 
 
 def inside_blocks(run_dir, scene):
@@ -93,7 +81,7 @@ def cost(spacing, threads, runs_dir, repeat):
                 "--threads", str(threads), "--quiet", "--set", f"boundary_spacing={spacing}"]
         for s in sets:
             argv += ["--set", s]
-        rc, mem, wall = run_child(argv, out / "log.txt")
+        rc, mem, wall, _ = run_child(argv, out / "log.txt")
         run_json = out / "run" / "run.json"
         if rc != 0 or not run_json.is_file():
             print((out / "log.txt").read_text(errors="replace")[-2000:], file=sys.stderr)
@@ -165,8 +153,8 @@ def main(argv=None):
                    "--quiet", "--set", "scale=ci", "--set", "end_time=0.02"],
                   runs_dir / "warm.log")
     costs, accuracy = [], []
-    for k in range(a.repeats):  # the children first: a child's ru_maxrss starts at its
-        for s in spacings:      # parent's RSS (Linux keeps it across exec)
+    for k in range(a.repeats):
+        for s in spacings:
             print(f"boundary_spacing {s:g}, round {k + 1}:", flush=True)
             costs += cost(s, a.threads, runs_dir, k)
     for s in spacings:

@@ -5,7 +5,9 @@ config/scenes/dam_break.yaml): throughput, iterations, memory, phase split.
 Each configuration (scale × method × threads) runs in its own fresh child process
 (`python -m sph run dam_break ...`), so every row gets its own peak resident memory: the
 child is reaped with os.wait4, whose rusage belongs to that child alone (ru_maxrss, KiB on
-Linux), unlike RUSAGE_CHILDREN, which is a running maximum over all children so far.
+Linux), unlike RUSAGE_CHILDREN, which is a running maximum over all children so far. A
+bare interpreter forks it (LAUNCHER), since a process's ru_maxrss starts at the size of the
+process that forked it.
 
 Before the timed runs, one tiny warm-up child per method fills Numba's disk cache, so the
 timed loops contain no compilation.
@@ -90,15 +92,33 @@ def short(method):
     return inv.get(method, method)
 
 
+# Linux starts a new process's ru_maxrss at the resident size of the process that forked it
+# (kept across exec), so a child of this script (~100 MB with NumPy and Numba loaded) could
+# never read below that. The child is therefore forked by a bare interpreter (python -S,
+# ~10 MB), which reaps it with wait4 and writes its exit status and rusage to a file.
+LAUNCHER = """import os, sys
+pid = os.fork()
+if pid == 0:
+    os.execvp(sys.argv[2], sys.argv[2:])
+_, status, ru = os.wait4(pid, 0)
+with open(sys.argv[1], "w") as f:
+    f.write(f"{os.waitstatus_to_exitcode(status)} {ru.ru_maxrss} {ru.ru_utime + ru.ru_stime}")
+"""
+
+
 def run_child(args, log_path):
     """Run argv as a child; returns (exit status, peak RSS in MB, wall s, CPU s) for it alone."""
+    result = Path(f"{log_path}.rusage")
+    result.unlink(missing_ok=True)
     t0 = time.perf_counter()
     with open(log_path, "wb") as log:
-        p = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
-        _, status, ru = os.wait4(p.pid, 0)
-    p.returncode = os.waitstatus_to_exitcode(status)  # so Popen does not reap it again
+        rc = subprocess.call([sys.executable, "-S", "-c", LAUNCHER, str(result)] + list(args),
+                             stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
     wall = time.perf_counter() - t0
-    return p.returncode, ru.ru_maxrss / 1024.0, wall, ru.ru_utime + ru.ru_stime
+    if not result.is_file():
+        return (rc or 1), 0.0, wall, 0.0
+    code, maxrss, cpu = result.read_text().split()
+    return int(code), int(maxrss) / 1024.0, wall, float(cpu)
 
 
 def sph_argv(scale, method, threads, out, end_time, overrides=()):

@@ -5,13 +5,21 @@ Both codes run the benchmark dam break (a 1 m water cube released in a closed 4 
 1.5 m tank) from the same scene table: the reference's scene JSON is written here from
 config/scenes/dam_break.yaml at each scale (particle radius, tank, fluid block, ρ0, g, ν, CFL
 factor, step cap, DFSPH tolerances and iteration bounds), so neither code gets a setting the
-other lacks. Per scale and thread count, `--repeats` pairs run alternately (reference first
-on even repeats, ours first on odd ones), each as a fresh process reaped with os.wait4 (its
-own peak resident set).
+other lacks. Per scale and thread count, `--repeats` rounds run every variant (below) back to
+back, each as a fresh process reaped with os.wait4 (its own peak resident set; forked by a
+bare interpreter, dam_break.LAUNCHER, so that it does not start at this script's size).
 
     python benchmarks/reference.py --reference /path/to/SPHSimulator
     python benchmarks/reference.py --reference BIN --scales benchmark_20k,benchmark,benchmark_300k
+    python benchmarks/reference.py --reference BIN --reference-boundary particles --chebyshev-rho 0
     python benchmarks/reference.py                 # no binary: says so and exits 0
+
+Each repeat runs every variant once, the order rotated by one per repeat: the reference with
+each `--reference-boundary` mode (`particles`: Akinci et al. 2012's boundary particles, as
+ours; `volume_maps`: Bender et al. 2019's volume maps, the reference's default, with no
+boundary particles at all) and ours with each `--chebyshev-rho` (the scene default, and 0:
+plain relaxed Jacobi like the reference's), so a reader sees what the solver acceleration
+contributes.
 
 Figures per run: loop seconds (ours: run.json's stepping loop; the reference: its `SimStep`
 time sum, the same span), steps, mean density and divergence iterations, fluid particles,
@@ -58,6 +66,8 @@ from sph.scenes.schema import SOLVER  # noqa: E402
 # SPlisHSPlasH's fluid particle volume, 0.8 (2r)³: its blocks start 20 % under-dense
 REFERENCE_VOLUME_FACTOR = 0.8
 WARM_UP_SECONDS = 0.01   # simulated s of the reference's warm-up run (its wall sampling)
+# the reference's boundary handling (Simulation::BoundaryHandlingMethods in 2.16)
+BOUNDARY_METHODS = {"particles": 0, "volume_maps": 2}
 
 REFERENCE_TIMERS = ("neighborhood_search", "precomputeValues", "pressureSolve", "divergenceSolve",
                     "computeNonPressureForces", "computeDFSPHFactor")
@@ -74,7 +84,8 @@ PARTS = [
      ("computeNonPressureForces",)),
 ]
 
-COLUMNS = ["code", "scale", "threads", "repeat", "status", "chebyshev_rho", "n_fluid",
+COLUMNS = ["code", "variant", "scale", "threads", "repeat", "status", "chebyshev_rho",
+           "boundary", "n_fluid",
            "n_boundary", "end_time",
            "steps", "mean_density_iterations", "mean_divergence_iterations", "loop_seconds",
            "fluid_particle_steps_per_second", "peak_memory_mb", "child_wall_seconds",
@@ -107,8 +118,9 @@ f 5 1 3
 """
 
 
-def reference_scene(scale, box_obj, end_time=None):
-    """The reference's scene JSON for our dam_break table at `scale` (same settings)."""
+def reference_scene(scale, box_obj, end_time=None, boundary="particles"):
+    """The reference's scene JSON for our dam_break table at `scale` (same settings), its
+    walls handled by `boundary` (a BOUNDARY_METHODS key)."""
     sc = load_scene("dam_break", [("scale", scale)] + ([("end_time", end_time)] if end_time else []))
     if sc["fluid_volume_factor"] != REFERENCE_VOLUME_FACTOR:
         # the reference's particles hold 0.8 d³: a start at another volume is another scene
@@ -129,7 +141,7 @@ def reference_scene(scale, box_obj, end_time=None):
         "cflMethod": 1,
         "cflFactor": sc["cfl_factor"],
         "cflMaxTimeStepSize": sc["max_time_step"],
-        "boundaryHandlingMethod": 0,                             # boundary particles (Akinci)
+        "boundaryHandlingMethod": BOUNDARY_METHODS[boundary],    # 0 Akinci, 2 volume maps
         "stopAt": sc["end_time"],
         "enablePartioExport": False,
         "enableVTKExport": False,
@@ -184,7 +196,14 @@ def parse_reference_log(text):
     return out
 
 
-def run_reference(binary, scene_json, threads, out, end_time):
+def variant_label(code, value):
+    """The table's name of a run variant: ours at a Chebyshev ρ, the reference by boundary."""
+    if code == "ours":
+        return "ours, plain Jacobi" if value == 0 else f"ours, Chebyshev ρ {value:g}"
+    return "reference, " + value.replace("_", " ")
+
+
+def run_reference(binary, scene_json, threads, out, end_time, boundary="particles"):
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
@@ -201,7 +220,8 @@ def run_reference(binary, scene_json, threads, out, end_time):
             os.environ.pop("OMP_NUM_THREADS", None)
         else:
             os.environ["OMP_NUM_THREADS"] = env_threads
-    row = {"code": "SPlisHSPlasH", "threads": threads, "peak_memory_mb": mem,
+    row = {"code": "SPlisHSPlasH", "variant": variant_label("ref", boundary),
+           "boundary": boundary, "threads": threads, "peak_memory_mb": mem,
            "child_wall_seconds": wall, "load_before": load_before, "load_after": load_after,
            "end_time": end_time}
     figures = parse_reference_log((out / "log.txt").read_text(errors="replace"))
@@ -231,6 +251,7 @@ def run_ours(scale, threads, end_time, runs_dir, chebyshev_rho):
     extra = [f"solver.chebyshev_rho={chebyshev_rho}"]
     row = ours.measure(scale, "none", threads, end_time, runs_dir, extra)
     row["code"] = "this project"
+    row["variant"] = variant_label("ours", chebyshev_rho)
     row["chebyshev_rho"] = chebyshev_rho
     row["end_time"] = end_time
     if row.get("loop_seconds"):
@@ -242,65 +263,82 @@ def fmt(v, spec):
     return "–" if v is None or v == "" else format(v, spec)
 
 
-def report(rows, scales, threads, header, chebyshev_rho):
-    solver = (f"ours Chebyshev-accelerated (`solver.chebyshev_rho` = {chebyshev_rho}), the "
-              "reference plain relaxed Jacobi" if chebyshev_rho else
-              "both plain relaxed Jacobi (weight ½)")
+def _median(rows, key):
+    return statistics.median(r[key] for r in rows)
+
+
+def report(rows, scales, threads, header, chebyshev_rhos, boundaries):
+    ours_v = [variant_label("ours", c) for c in chebyshev_rhos]
+    ref_v = [variant_label("ref", b) for b in boundaries]
     lines = header + [
-             f"Pressure solves: {solver}.  ",
+             "Pressure solves: the reference's plain relaxed Jacobi; ours "
+             + ", ".join(f"`solver.chebyshev_rho` = {c:g}" for c in chebyshev_rhos)
+             + " (0: plain relaxed Jacobi, weight ½). The reference's walls: "
+             + ", ".join(b.replace("_", " ") for b in boundaries)
+             + " (particles: Akinci et al. 2012, as ours; volume maps: Bender et al. 2019, "
+               "its default, no boundary particles).  ",
              "Loop s: the stepping loop only (ours: run.json; the reference: its SimStep time sum). "
-             "Ratio: reference loop s / our loop s for the same simulated time (> 1: we are faster). "
-             "Both solvers stop at the same mean density error, max(−residual, 0) averaged over "
-             "the fluid (the module docstring gives both definitions).", "",
-             "| scale | threads | repeat | code | steps | iters dens / div | loop s | M FPS/s | peak MB | load |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "Ratio: reference loop s / our loop s for the same simulated time (> 1: we are faster), "
+             "per repeat (the variants of a repeat run back to back, their order rotated by one "
+             "each repeat). Both solvers stop at the same mean density error, max(−residual, 0) "
+             "averaged over the fluid (the module docstring gives both definitions).", "",
+             "| scale | threads | repeat | variant | boundary particles | steps | iters dens / div | "
+             "loop s | M FPS/s | peak MB | load |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         it = (f"{r['mean_density_iterations']:.2f} / {r['mean_divergence_iterations']:.2f}"
               if r.get("mean_density_iterations") is not None else r.get("status", ""))
         fps = r.get("fluid_particle_steps_per_second")
-        lines.append(f"| {r['scale']} | {r['threads']} | {r['repeat']} | {r['code']} | "
+        nb = r.get("n_boundary")
+        lines.append(f"| {r['scale']} | {r['threads']} | {r['repeat']} | {r['variant']} | "
+                     f"{fmt(nb, ',d') if nb is not None else '–'} | "
                      f"{fmt(r.get('steps'), 'd')} | {it} | {fmt(r.get('loop_seconds'), '.1f')} | "
                      f"{fmt(fps / 1e6 if fps else None, '.3f')} | {fmt(r.get('peak_memory_mb'), '.0f')} | "
                      f"{r.get('load_before', '')} → {r.get('load_after', '')} |")
     lines += ["", "## Medians and ratios", "",
-              "| scale | threads | ours loop s | reference loop s | time-to-solution ratios (per pair) | median ratio | memory ours / reference |",
-              "|---|---|---|---|---|---|---|"]
+              "| scale | threads | ours | reference | ours loop s | reference loop s | "
+              "time-to-solution ratios (per repeat) | median ratio | memory ours / reference |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for s in scales:
         for t in threads:
-            sel = [r for r in rows if r["scale"] == s and r["threads"] == t]
-            a = {r["repeat"]: r for r in sel if r["code"] == "this project" and r.get("loop_seconds")}
-            b = {r["repeat"]: r for r in sel if r["code"] == "SPlisHSPlasH" and r.get("loop_seconds")}
-            pairs = sorted(set(a) & set(b))
-            if not pairs:
-                continue
-            ratios = [b[k]["loop_seconds"] / a[k]["loop_seconds"] for k in pairs]
-            mem = statistics.median(a[k]["peak_memory_mb"] for k in pairs) / \
-                statistics.median(b[k]["peak_memory_mb"] for k in pairs)
-            lines.append(f"| {s} | {t} | {statistics.median(a[k]['loop_seconds'] for k in pairs):.1f} | "
-                         f"{statistics.median(b[k]['loop_seconds'] for k in pairs):.1f} | "
-                         f"{', '.join(f'{x:.2f}' for x in ratios)} | {statistics.median(ratios):.2f} | "
-                         f"{mem:.2f} |")
+            sel = [r for r in rows if r["scale"] == s and r["threads"] == t and r.get("loop_seconds")]
+            for ov in ours_v:
+                for rv in ref_v:
+                    a = {r["repeat"]: r for r in sel if r["variant"] == ov}
+                    b = {r["repeat"]: r for r in sel if r["variant"] == rv}
+                    pairs = sorted(set(a) & set(b))
+                    if not pairs:
+                        continue
+                    A, B = [a[k] for k in pairs], [b[k] for k in pairs]
+                    ratios = [y["loop_seconds"] / x["loop_seconds"] for x, y in zip(A, B)]
+                    mem = _median(A, "peak_memory_mb") / _median(B, "peak_memory_mb")
+                    lines.append(f"| {s} | {t} | {ov} | {rv} | {_median(A, 'loop_seconds'):.1f} | "
+                                 f"{_median(B, 'loop_seconds'):.1f} | "
+                                 f"{', '.join(f'{x:.2f}' for x in ratios)} | "
+                                 f"{statistics.median(ratios):.2f} | {mem:.2f} |")
     lines += ["", "## Where the time goes", "",
-              "Seconds per part of the step, the median over the pairs, ours / the reference's "
-              "(ratio: reference / ours). Ours from run.json's phases, the reference's from its "
-              "exit timers: " + "; ".join(f"{name}: {' + '.join(ph)} / {' + '.join(tm)}"
-                                         for name, _, ph, tm in PARTS) +
-              "; the rest: the loop less these.", "",
-              "| scale | threads | part | ours s | reference s | ratio |", "|---|---|---|---|---|---|"]
+              f"Seconds per part of the step, the median over the repeats, {ours_v[0]} / each "
+              "reference variant (ratio: reference / ours). Ours from run.json's phases, the "
+              "reference's from its exit timers: "
+              + "; ".join(f"{name}: {' + '.join(ph)} / {' + '.join(tm)}"
+                          for name, _, ph, tm in PARTS) + "; the rest: the loop less these.", "",
+              "| scale | threads | reference | part | ours s | reference s | ratio |",
+              "|---|---|---|---|---|---|---|"]
     for s in scales:
         for t in threads:
             sel = [r for r in rows if r["scale"] == s and r["threads"] == t
                    and r.get("part_seconds_rest") is not None]
-            a = {r["repeat"]: r for r in sel if r["code"] == "this project"}
-            b = {r["repeat"]: r for r in sel if r["code"] == "SPlisHSPlasH"}
-            pairs = sorted(set(a) & set(b))
-            if not pairs:
-                continue
-            for name, col in [(p[0], p[1]) for p in PARTS] + [("rest of the step", "rest")]:
-                x = statistics.median(a[k][f"part_seconds_{col}"] for k in pairs)
-                y = statistics.median(b[k][f"part_seconds_{col}"] for k in pairs)
-                lines.append(f"| {s} | {t} | {name} | {x:.2f} | {y:.2f} | "
-                             f"{fmt(y / x if x > 0 else None, '.2f')} |")
+            a = {r["repeat"]: r for r in sel if r["variant"] == ours_v[0]}
+            for rv in ref_v:
+                b = {r["repeat"]: r for r in sel if r["variant"] == rv}
+                pairs = sorted(set(a) & set(b))
+                if not pairs:
+                    continue
+                for name, col in [(p[0], p[1]) for p in PARTS] + [("rest of the step", "rest")]:
+                    x = _median([a[k] for k in pairs], f"part_seconds_{col}")
+                    y = _median([b[k] for k in pairs], f"part_seconds_{col}")
+                    lines.append(f"| {s} | {t} | {rv} | {name} | {x:.2f} | {y:.2f} | "
+                                 f"{fmt(y / x if x > 0 else None, '.2f')} |")
     return "\n".join(lines) + "\n"
 
 
@@ -315,9 +353,13 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3, help="pairs per scale and thread count")
     ap.add_argument("--end-time", type=float, default=None, help="simulated s (default: the preset's)")
     ap.add_argument("--out", default=str(HERE / "results"), help="output directory")
-    ap.add_argument("--chebyshev-rho", type=float, default=None,
-                    help="our solves' Chebyshev ρ (solver.chebyshev_rho; default: the scene "
-                         "schema's default; 0: plain Jacobi like the reference)")
+    ap.add_argument("--chebyshev-rho", default=None,
+                    help="comma list of our solves' Chebyshev ρ (solver.chebyshev_rho; "
+                         "default: the scene schema's default and 0, plain Jacobi like the "
+                         "reference's)")
+    ap.add_argument("--reference-boundary", default="particles,volume_maps",
+                    help="comma list of the reference's wall handling: particles (Akinci "
+                         "2012, as ours), volume_maps (Bender 2019, its default)")
     a = ap.parse_args(argv)
     binary = Path(a.reference) if a.reference else None
     if binary is None or not binary.is_file() or not os.access(binary, os.X_OK):
@@ -327,10 +369,18 @@ def main(argv=None):
         return 0
     if a.repeats < 1:
         ap.error("--repeats must be ≥ 1")
-    if a.chebyshev_rho is None:
-        a.chebyshev_rho = SOLVER["chebyshev_rho"].default
-    if not 0.0 <= a.chebyshev_rho < 1.0:
-        ap.error("--chebyshev-rho must be in [0, 1)")
+    try:
+        rhos = ([SOLVER["chebyshev_rho"].default, 0.0] if a.chebyshev_rho is None
+                else ours.parse_list(a.chebyshev_rho, float))
+    except ValueError:
+        ap.error(f"--chebyshev-rho: expected a comma list of numbers, got {a.chebyshev_rho!r}")
+    if not rhos or not all(0.0 <= c < 1.0 for c in rhos):
+        ap.error("--chebyshev-rho: each value must be in [0, 1)")
+    boundaries = ours.parse_list(a.reference_boundary)
+    unknown = [b for b in boundaries if b not in BOUNDARY_METHODS]
+    if not boundaries or unknown:
+        ap.error(f"--reference-boundary: unknown {', '.join(unknown) or '(empty)'}; allowed: "
+                 + ", ".join(BOUNDARY_METHODS))
     scales = ours.parse_list(a.scales)
     threads = ours.parse_list(a.threads, int)
     out = Path(a.out).resolve()           # the reference opens its scene by absolute path
@@ -343,36 +393,40 @@ def main(argv=None):
     ours.warm_up("none", runs_dir)
     scenes = {}
     for s in scales:
-        scene, table = reference_scene(s, box_obj.resolve(), a.end_time)
-        scenes[s] = (runs_dir / f"scene_{s}.json", table["end_time"])
-        atomic_write_text(scenes[s][0], json.dumps(scene, indent=2))
-        # the reference samples its walls once per radius (cached): keep that out of the
-        # timings. The scene's stopAt overrides --stopAt (SimulatorBase reads the scene after
-        # the command line), so the warm-up's short end time goes into a scene of its own.
-        warm, _ = reference_scene(s, box_obj.resolve(), WARM_UP_SECONDS)
-        warm_json = runs_dir / f"scene_{s}_warmup.json"
-        atomic_write_text(warm_json, json.dumps(warm, indent=2))
-        run_reference(binary, warm_json, max(threads), runs_dir / f"warmup_{s}", WARM_UP_SECONDS)
+        for b in boundaries:
+            scene, table = reference_scene(s, box_obj.resolve(), a.end_time, b)
+            scenes[s, b] = (runs_dir / f"scene_{s}_{b}.json", table["end_time"])
+            atomic_write_text(scenes[s, b][0], json.dumps(scene, indent=2))
+            # the reference samples its walls (or builds their volume map) once per radius,
+            # cached: keep that out of the timings. The scene's stopAt overrides --stopAt
+            # (SimulatorBase reads the scene after the command line), so the warm-up's short
+            # end time goes into a scene of its own.
+            warm, _ = reference_scene(s, box_obj.resolve(), WARM_UP_SECONDS, b)
+            warm_json = runs_dir / f"scene_{s}_{b}_warmup.json"
+            atomic_write_text(warm_json, json.dumps(warm, indent=2))
+            run_reference(binary, warm_json, max(threads), runs_dir / f"warmup_{s}_{b}",
+                          WARM_UP_SECONDS, b)
 
+    variants = [("ref", b) for b in boundaries] + [("ours", c) for c in rhos]
     rows = []
     for s in scales:
-        path, end_time = scenes[s]
         for t in threads:
             for k in range(a.repeats):
-                pair = []
-                for code in (("ref", "ours") if k % 2 == 0 else ("ours", "ref")):
-                    print(f"{s} threads={t} repeat {k}: {code} ...", flush=True)
+                for code, value in variants[k % len(variants):] + variants[:k % len(variants)]:
+                    label = variant_label(code, value)
+                    print(f"{s} threads={t} repeat {k}: {label} ...", flush=True)
                     if code == "ref":
-                        row = run_reference(binary, path, t, runs_dir / f"ref_{s}_t{t}_r{k}", end_time)
+                        path, end_time = scenes[s, value]
+                        row = run_reference(binary, path, t,
+                                            runs_dir / f"ref_{s}_{value}_t{t}_r{k}", end_time, value)
                     else:
-                        row = run_ours(s, t, end_time, runs_dir / f"ours_r{k}",
-                                       a.chebyshev_rho)
+                        end_time = scenes[s, boundaries[0]][1]
+                        row = run_ours(s, t, end_time, runs_dir / f"ours_rho{value:g}_r{k}", value)
                     row.update(scale=s, threads=t, repeat=k)
-                    pair.append(row)
+                    rows.append(row)
                     print(f"  {row.get('status')}: loop {fmt(row.get('loop_seconds'), '.1f')} s, "
                           f"{fmt(row.get('steps'), 'd')} steps, peak {row['peak_memory_mb']:.0f} MB",
                           flush=True)
-                rows += pair
 
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=COLUMNS, extrasaction="ignore", lineterminator="\n")
@@ -380,7 +434,7 @@ def main(argv=None):
     for r in rows:
         w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
     atomic_write_text(out / "reference.csv", buf.getvalue())
-    md = report(rows, scales, threads, header, a.chebyshev_rho)
+    md = report(rows, scales, threads, header, rhos, boundaries)
     atomic_write_text(out / "reference.md", md)
     print(md)
     print(f"wrote {out / 'reference.csv'} and {out / 'reference.md'}")
