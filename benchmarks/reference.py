@@ -37,7 +37,10 @@ particle with fewer than 20 neighbours (fluid and wall) a zero source, in every 
 (`divergence_source`). The reference clamps only the copy that decides the warm start (a
 particle not compressing starts at κ = 0); its iterations use the unclamped source, and a
 particle with fewer than 20 neighbours still has its κ updated, only its residual is left out
-of the error mean. Both clamp κ at ≥ 0 after each update.
+of the error mean. Both clamp κ at ≥ 0 after each update. The difference is small: a scratch
+variant of ours doing as the reference (not kept) took 248 steps against 253 on the benchmark
+dam break (97k, 0.5 s), 3.60 / 1.78 mean density / divergence iterations against 3.39 / 1.91,
+and ended at E_kin 1366 J against 1358 J (+0.6 %), the same peak 1539 J.
 
 Writes OUT/reference.csv (one row per run) and OUT/reference.md (every repeat, the medians,
 the ratios), OUT = benchmarks/results by default; the runs' directories under
