@@ -53,6 +53,7 @@ COST_RUNS = {   # label: (scene, --set overrides)
 
 def inside_blocks(run_dir, scene):
     """Fluid particles strictly inside a falling block (by more than r) in the last frame."""
+    from sph.boundary.motion import fall_drop
     from sph.simulate import WALL_GAP
     from sph.study.collect import frame_list, read_points
     t, fluid, _ = frame_list(run_dir)[-1]
@@ -62,9 +63,7 @@ def inside_blocks(run_dir, scene):
     for b in scene["boundaries"]:
         if b.get("motion") != "fall":
             continue
-        # the block at time t (sph.boundary.motion): y0 − ½gt² until it rests above its floor
-        g = -scene["gravity"][1]
-        dy = min(0.5 * g * t * t, max(b["min"][1] - (b["floor"] + 2 * WALL_GAP * 2 * r), 0.0))
+        dy, _ = fall_drop(b, t, -scene["gravity"][1], 2 * WALL_GAP * 2 * r)   # gap as simulate
         lo = np.array(b["min"]) - [0, dy, 0] + r
         hi = np.array(b["max"]) - [0, dy, 0] - r
         n += int(np.all((x > lo) & (x < hi), axis=1).sum())

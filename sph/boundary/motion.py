@@ -5,6 +5,15 @@ import math
 import numpy as np
 
 
+def fall_drop(body, t, g, gap):
+    """How far a `motion: fall` body has fallen by time t (m): ½gt² until its bottom is gap
+    (m) above its floor, then that distance; and its time of rest (s)."""
+    drop = max(body["min"][1] - (body["floor"] + gap), 0.0)
+    t_stop = math.sqrt(2 * drop / g) if g > 0 else math.inf
+    tt = min(t, t_stop)
+    return 0.5 * g * tt * tt, t_stop
+
+
 class FallingSolids:
     """Boundaries with `motion: fall`: y(t) = y0 − ½gt², v = −gt, until the bottom is
     `gap`·d above the floor (room for one layer of water at rest density, which a sampled
@@ -24,10 +33,8 @@ class FallingSolids:
         """Positions and velocities of the falling solids' particles at time t."""
         g = self.g
         for (_, b), sel, y0 in zip(self.bodies, self.selections, self.y0):
-            drop = max(b["min"][1] - (b["floor"] + self.gap * self.spacing), 0.0)
-            t_stop = math.sqrt(2 * drop / g) if g > 0 else math.inf
-            tt = min(t, t_stop)
-            st.xb[sel, 1] = y0 - 0.5 * g * tt * tt
+            dy, t_stop = fall_drop(b, t, g, self.gap * self.spacing)
+            st.xb[sel, 1] = y0 - dy
             st.v_b[sel, 1] = -g * t if t < t_stop else 0.0
 
     def max_speed(self, st):

@@ -93,6 +93,11 @@ def cylinder_surface(center, radius, height, s, axis=1):
 SHEETS = {"box_walls": 2, "cylinder_walls": 2, "sphere": 2, "hemisphere": 2}
 
 
+def block_shells(s, support):
+    """Nested shells s apart that fill a solid block to one support deep."""
+    return int(support / s + 1e-9) + 1
+
+
 def sample_shape(shape, s, support):
     """(boundary points, number of sheets) for one validated shape table, sampled at spacing
     s; support: the kernel's h, the depth of a solid block's shells."""
@@ -113,7 +118,7 @@ def sample_shape(shape, s, support):
         # that crosses the surface still meets boundary density (no tunnelling)
         lo, hi = np.asarray(shape["min"], float), np.asarray(shape["max"], float)
         shells = []
-        for k in range(int(support / s + 1e-9) + 1):
+        for k in range(block_shells(s, support)):
             a, b = lo + k * s, hi - k * s
             if np.any(b - a < s):
                 break

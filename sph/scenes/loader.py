@@ -10,6 +10,7 @@ import yaml
 
 from ..schema import ConfigError, join_key, key_name, set_dotted, shown, validate
 from .. import turbulence
+from ..boundary.sampling import block_shells
 from .schema import scene_schema
 
 # Most fluid (or boundary) particles a scene may ask for: far above every shipped scale (the
@@ -239,7 +240,7 @@ def _check_particle_count(scene):
             f"shrink the blocks)")
     area = 0.0
     s = scene["boundary_spacing"] * r                  # the solids' sampling (sample_shape)
-    shells = int(4 * r / s + 1e-9) + 1                 # a block's shells, one support deep
+    shells = block_shells(s, 4 * r)                    # a block's shells, one support deep
     for b in scene["boundaries"]:
         t = b["type"]
         if t in ("box_walls", "box"):
