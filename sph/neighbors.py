@@ -55,11 +55,16 @@ def counting_sort(cid, n, ncells, cell_start, fill, cell_particles):
         fill[c] += 1
 
 
-@njit
+@inline_njit
 def min_image(d, period, periodic):
-    """Minimum-image displacement on a periodic axis (unchanged otherwise)."""
+    """Minimum-image displacement on a periodic axis (unchanged otherwise): d − P·rint(d/P)
+    bit for bit wherever |d| ≤ 1.25 P (every position within P/8 of the periodic box:
+    build_scene checks it, the integration wraps into the box), by selects instead of a
+    division and a rounding call, so a loop over candidates vectorises (subtracting −0.0
+    gives every d, signed zeros included, what subtracting P·rint(d/P) = ±0.0 gives)."""
     if periodic:
-        d -= period * np.rint(d / period)
+        half = 0.5 * period
+        d -= period if d > half else (-period if d < -half else -0.0)
     return d
 
 
@@ -201,12 +206,14 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
     tested 64 at a time into a bit mask (a compare that vectorises), whose set bits are then
     written in order: the same hits in the same order as a test-and-append per candidate,
     without a store for every miss.
-    Block b's candidates go to its rows cand[b] (x, y, z; r² with periodic axes) and
+    Block b's candidates go to its rows cand[b] (x, y, z) and
     cand_j[b]; a cell with more candidates than a row holds is skipped and need[b] says how
     many it has (rescan with longer rows). Sources are visited in cell order, then index
     order, whatever the thread count; nt (the thread count) only interleaves the blocks."""
     h2 = support * support
     wrap = periodic[0] or periodic[1] or periodic[2]
+    w0, w1, w2 = periodic[0], periodic[1], periodic[2]     # scalars: the test loop reads
+    p0, p1, p2 = period[0], period[1], period[2]           # no array but the candidates
     one = np.uint64(1)
     size = cand_j.shape[1]
     per = (nblocks + nt - 1) // nt
@@ -217,7 +224,6 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
         bx = cand[b, 0]
         by = cand[b, 1]
         bz = cand[b, 2]
-        r2 = cand[b, 3]
         bj = cand_j[b]
         need[b] = 0
         pos = region[b, 0]                 # next free entry of the block's region
@@ -267,12 +273,6 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                 i = q_particles[s]
                 qx, qy, qz = xq[i, 0], xq[i, 1], xq[i, 2]
                 mu = np.uint64(m)
-                if wrap:                   # minimum image: r² first
-                    for t in range(mu):
-                        dx = min_image(qx - bx[t], period[0], periodic[0])
-                        dy = min_image(qy - by[t], period[1], periodic[1])
-                        dz = min_image(qz - bz[t], period[2], periodic[2])
-                        r2[t] = dx * dx + dy * dy + dz * dz
                 room = end - pos if end > pos else np.uint64(0)
                 cnt = np.uint64(0)
                 me = i + self_offset if exclude_self and not self_in_cells else -1
@@ -280,9 +280,13 @@ def scan_neighbors(xq, q_start, q_particles, xs, s_start, s_particles, dims, per
                 for lo in range(np.uint64(0), mu, np.uint64(64)):
                     hi = min(lo + np.uint64(64), mu)
                     mask = np.uint64(0)    # bit t - lo: candidate t is a neighbour
-                    if wrap:
+                    if wrap:               # minimum image by selects: vectorises too
                         for t in range(lo, hi):
-                            mask |= np.uint64(r2[t] < h2) << (t - lo)
+                            dx = min_image(qx - bx[t], p0, w0)
+                            dy = min_image(qy - by[t], p1, w1)
+                            dz = min_image(qz - bz[t], p2, w2)
+                            hit = dx * dx + dy * dy + dz * dz < h2
+                            mask |= np.uint64(hit) << (t - lo)
                     else:                  # branch-free, so the compiler vectorises it
                         for t in range(lo, hi):
                             dx = qx - bx[t]
@@ -558,7 +562,7 @@ class NeighborList:
 
     def _alloc_candidates(self, nblocks, length):
         """Per-block scratch rows of the scan (no allocation inside the kernel)."""
-        self.cand = np.zeros((nblocks, 4, length))
+        self.cand = np.zeros((nblocks, 3, length))
         self.cand_j = np.zeros((nblocks, length), dtype=np.int32)
         self.need = np.zeros(nblocks, dtype=np.int64)
 

@@ -3,7 +3,9 @@ import numpy as np
 import pytest
 
 from sph.neighbors import (CellList, Grid, NeighborList, bounding_box, cell_blocks, cell_ids,
-                           permute_rows)
+                           min_image, permute_rows)
+from sph.scenes import build_scene, load_scene
+from sph.schema import ConfigError
 
 
 def naive_neighbors(xq, xs, h, periodic, period, exclude_self):
@@ -218,6 +220,44 @@ def test_cell_blocks_hold_target_points_from_the_first_non_empty_cell(seed):
     assert [tuple(b) for b in blocks[:nb].tolist()] == walked_blocks(cell_start, ncells, target)
     for lo, hi in blocks[:max(nb - 1, 0)]:
         assert cell_start[hi] - cell_start[lo] >= target > cell_start[hi - 1] - cell_start[lo]
+
+
+@pytest.mark.parametrize("period", [2 * np.pi, 1.0, 0.45, 0.25])
+def test_min_image_by_selects_is_the_rounded_image_bit_for_bit(period):
+    """min_image's selects give d − P·rint(d/P), signed zeros included, for every |d| ≤ 1.25 P
+    (the reach build_scene guarantees), around ±P/2 and ±P to the last bit too."""
+    rng = np.random.default_rng(3)
+    half = 0.5 * period
+    edges = [0.0, -0.0, half, -half, period, -period, 1.25 * period, -1.25 * period, 5e-324]
+    near = [np.nextafter(e, s * np.inf) for e in edges for s in (1, -1)]
+    d = np.concatenate([rng.uniform(-1.25 * period, 1.25 * period, 4000), edges, near])
+    d = d[np.abs(d) <= 1.25 * period]
+    got = np.array([min_image(float(v), period, True) for v in d])
+    want = d - period * np.rint(d / period)
+    assert np.array_equal(got.view(np.int64), want.view(np.int64))
+    assert np.array_equal(np.array([min_image(float(v), period, False) for v in d]), d)
+
+
+@pytest.mark.parametrize("shrink, ok", [(0.9, True), (0.8, False)])
+def test_particles_beyond_an_eighth_of_a_period_are_refused(shrink, ok):
+    """The 16³ Taylor–Green lattice fills [0, 2π)³; a periodic box of 0.9 or 0.8 of that
+    leaves it 11 % or 25 % of the period outside: within the minimum image's reach, or not."""
+    scene = load_scene("taylor_green_3d", [("scale", "ci")])
+    scene["periodic"]["max"] = [shrink * 2 * np.pi] * 3
+    if ok:
+        assert len(build_scene(scene)["x"]) == 16 ** 3
+    else:
+        with pytest.raises(ConfigError, match="fluid_blocks: .* periodic axis 0"):
+            build_scene(scene)
+
+
+def test_an_emitter_beyond_the_periodic_box_is_refused():
+    """The ci tunnel's emitter spans z = −4…4 m: a periodic z box of −3…3 m leaves it 1 m out,
+    beyond the 0.75 m an eighth of the period allows."""
+    with pytest.raises(ConfigError, match="emitter: .* periodic axis 2"):
+        load_scene("hemisphere_tunnel", [("scale", "ci"), ("periodic.axes", [False, False, True]),
+                                         ("periodic.min", [0.0, 0.0, -3.0]),
+                                         ("periodic.max", [0.0, 0.0, 3.0])])
 
 
 def test_short_periodic_axis_is_rejected():

@@ -89,6 +89,23 @@ def initial_velocity(scene, x, v):
         v += taylor_green_3d_velocity(x, iv["amplitude"], iv["period"])
 
 
+def check_periodic_box(per, x, xb):
+    """Every fluid and solid particle lies within an eighth of a period of the periodic box on
+    its periodic axes: the neighbour search's minimum image (sph.neighbors.min_image) holds
+    for displacements up to 1.25 periods."""
+    for a in range(3):
+        if not per["axes"][a]:
+            continue
+        lo, hi = per["min"][a], per["max"][a]
+        slack = (hi - lo) / 8
+        for what, p in (("fluid_blocks", x), ("boundaries", xb)):
+            if len(p) and (p[:, a].min() < lo - slack or p[:, a].max() > hi + slack):
+                raise ConfigError(f"{what}: its particles span {p[:, a].min():g}–"
+                                  f"{p[:, a].max():g} m on periodic axis {a}, beyond the periodic "
+                                  f"box {lo:g}–{hi:g} m by more than an eighth of its period; "
+                                  f"allowed: within {lo - slack:g}–{hi + slack:g} m")
+
+
 def build_scene(scene):
     """Dict: x, v (fluid), xb, body (boundary), bodies (validated tables), vol_b."""
     r = scene["particle_radius"]
@@ -119,6 +136,7 @@ def build_scene(scene):
                       dtype=bool)
     group = np.where(moving[body], body, -1) if len(body) else body
     vol_b = boundary_volumes(xb, group, gamma, 4 * r) if len(xb) else np.zeros(0)
+    check_periodic_box(scene["periodic"], x, xb)
     return {"x": np.ascontiguousarray(x), "v": np.ascontiguousarray(v),
             "xb": np.ascontiguousarray(xb), "body": body, "vol_b": vol_b,
             "moving": bool(moving.any())}

@@ -188,6 +188,14 @@ def check_scene(scene):
                               f"under 3 kernel supports (3·4r = {3 * support:g} m at "
                               f"particle_radius {scene['particle_radius']:g} m); allowed: a "
                               f"longer period or a smaller particle_radius")
+        em = scene["emitter"]                           # build_scene checks the rest
+        if per["axes"][a] and em["enabled"]:
+            span = (em["origin"][a], em["origin"][a] + (0.0, em["height"], em["width"])[a])
+            slack = (per["max"][a] - per["min"][a]) / 8
+            if span[0] < per["min"][a] - slack or span[1] > per["max"][a] + slack:
+                raise ConfigError(f"emitter: it spans {span[0]:g}–{span[1]:g} m on periodic "
+                                  f"axis {a}, beyond the periodic box {per['min'][a]:g}–"
+                                  f"{per['max'][a]:g} m by more than an eighth of its period")
     walls = [b for b in scene["boundaries"] if b["type"] == "box_walls"]
     for n, blk in enumerate(scene["fluid_blocks"]):
         if blk["type"] != "box":
