@@ -172,17 +172,20 @@ def test_turbulence_measures_score_the_curve_and_the_peak_not_the_value_alone(tm
         *_box_run(tmp_path / "b", lambda x: np.interp(x, early_t, early_e)), reference=ref)
     assert early["peak_error"] < 0.01
     assert early["peak_time_shift"] == pytest.approx(-3.0, abs=0.06)
+    assert early["peak_miss"] == pytest.approx(3.0 / 9.0, abs=0.01)    # its time, not its value
     assert early["dissipation_error"] > 0.3
     low = sweeps.turbulence_measures(
         *_box_run(tmp_path / "c", lambda x: 0.125 - 0.8 * (0.125 - on_curve(x))), reference=ref)
     assert low["peak_error"] == pytest.approx(0.2, abs=1e-9)
+    assert low["peak_miss"] == pytest.approx(0.2, abs=1e-9)             # its value: on time
     rows = pd.DataFrame([{"method": "none", "label": "none", "particle_radius": math.pi / 32,
                           "cost_seconds": 10.0, **early},
                          {"method": "micropolar", "label": "MP", "particle_radius": math.pi / 16,
                           "cost_seconds": 1.0, **m}])
     answer = sweeps.peak_answer(rows, ["particle_radius"])
     assert answer.startswith("No none run reaches the DNS peak") and "16³" in answer
-    rows.loc[0, "peak_time_shift"] = -0.5
+    assert "the closest: 32³" in answer and "3 s early" in answer
+    rows.loc[0, ["peak_time_shift", "peak_miss"]] = [-0.5, 0.5 / 9.0]
     assert sweeps.peak_answer(rows, ["particle_radius"]).startswith(
         "none reaches the DNS peak of −dE/dt (value and time within 10%) first at 32³")
 
@@ -288,3 +291,28 @@ def test_frame_spectra_give_each_frame_its_own_spectrum(tmp_path):
         assert energy[rows["k"].to_numpy() == m].sum() == pytest.approx(a * a / 4, rel=1e-6)
         assert energy[rows["k"].to_numpy() != m].sum() < 1e-12
     assert sweeps.frame_spectra(tmp_path / "none", cfg).empty
+
+
+def test_the_dissipation_panel_keeps_its_scale_and_names_the_curves_it_cuts(tmp_path):
+    """A run that gains energy (−dE/dt down to −0.2 m²/s³) would squash the DNS-sized curves:
+    the panel stays at −0.5…2.5 × the DNS's peak and names that run, not the one on the
+    reference's curve."""
+    import matplotlib.pyplot as plt
+    from sph.study.figures import turbulence_panels
+    _, on_curve = _bump_reference()
+    rows = []
+    for name, e_of_t in (("calm", on_curve), ("gainer", lambda t: 0.125 + 0.01 * t ** 2)):
+        run_dir, meta, energy = _box_run(tmp_path / name, e_of_t)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        (run_dir / "run.json").write_text(json.dumps(meta))
+        energy.to_csv(run_dir / "energy.csv", index=False)
+        rows.append({"entry": "taylor_green_3d", "method": "none", "label": name, "path": name,
+                     "particle_radius": math.pi / 32, "status": "completed"})
+    fig, (rate, spec) = plt.subplots(1, 2)
+    turbulence_panels(rate, spec, pd.DataFrame(rows), tmp_path,
+                      pd.DataFrame(columns=["path", "time", "k", "energy"]))
+    peak = sweeps.turbulence_reference()["peak_dissipation"]
+    assert rate.get_ylim() == pytest.approx((-0.5 * peak, 2.5 * peak))
+    notes = [t.get_text().replace("\n", " ") for t in rate.texts]
+    assert len(notes) == 1 and notes[0].startswith("1 curve(s) leave the panel: gainer, 32³")
+    plt.close(fig)

@@ -6,6 +6,7 @@ runs are missing still gets a PNG that says what is missing, so the report never
 import io
 import json
 import math
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -649,6 +650,18 @@ def turbulence_panels(ax_rate, ax_spec, t, results, spectra):
             at = _nearest_frame(spec, SPECTRUM_TIME)
             keep = at["energy"] > 0
             ax_spec.loglog(at["k"][keep], at["energy"][keep], color=c, ls=ls, lw=1, label=name)
+    # a run that gains energy fast (−dE/dt ≪ 0) would squash every other curve: the panel
+    # shows −0.5 to 2.5 times the DNS's peak and says which curves leave it
+    lo, hi = -0.5 * ref["peak_dissipation"], 2.5 * ref["peak_dissipation"]
+    out = [line.get_label() for line in ax_rate.get_lines()
+           if len(line.get_ydata()) and (np.nanmin(line.get_ydata()) < lo
+                                         or np.nanmax(line.get_ydata()) > hi)]
+    ax_rate.set_ylim(lo, hi)
+    if out:
+        note = f"{len(out)} curve(s) leave the panel: " + "; ".join(out[:3]) + \
+            ("; …" if len(out) > 3 else "")
+        ax_rate.text(0.02, 0.02, "\n".join(textwrap.wrap(note, 70)), transform=ax_rate.transAxes,
+                     fontsize=6.5, color="#b00", va="bottom")
     ax_rate.set_xlabel("t (s)")
     ax_rate.set_ylabel(f"−dE/dt over {DISSIPATION_WINDOW:g} s windows (m²/s³)")
     ax_rate.set_title("Dissipation rate against the spectral reference")
@@ -705,7 +718,7 @@ def spectra_over_time(axes, rows, spectra):
         cfl = f", CFL {row['cfl_factor']:g}" if "cfl_factor" in row and \
             pd.notna(row["cfl_factor"]) else ""
         state = "" if row["status"] == "completed" else f" ({row['status']})"
-        ax.set_title(f"{row['label']}, {n}³{cfl}{state}", fontsize=7.5)
+        ax.set_title(f"{row['label']},\n{n}³{cfl}{state}", fontsize=7.5)   # 2 lines: 4 a row
         ax.set_xlabel("k (1/m)", fontsize=7)
         ax.set_ylim(1e-8, 0.3)
         ax.tick_params(labelsize=6.5)

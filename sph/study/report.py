@@ -173,6 +173,8 @@ SWEEP_TEXT = {
             "reader sees where in k each method puts its energy as the flow turns turbulent; "
             "tables/tradeoff_<variant>_spectra.csv holds every run's. The table's "
             "peak_error is |max ε/0.0127 − 1|, peak_time the time of a run's max ε, "
+            "peak_miss the worse of peak_error and |peak_time − 9 s|/9 s (a start-up drain "
+            "at the DNS's height but at 0.5 s misses by 94 %), "
             "resolved_share the share of the energy lost that 2ν⟨½|∇×v|²⟩ accounts for (1 in "
             "a resolved flow; the rest is the scheme's own dissipation) and spectral_slope the "
             "slope of log E against log k over 2 ≤ k ≤ n/4 1/m (−5/3 in an inertial range).",
@@ -184,7 +186,7 @@ SWEEP_TEXT = {
                    "and are counted in the corner.",
         "columns": ["scene", "label", "status", "particle_radius", "velocity_error",
                     "energy_error", "floor_pressure", "rest_speed",
-                    "enstrophy_ratio", "dissipation_error", "peak_error", "peak_time",
+                    "enstrophy_ratio", "dissipation_error", "peak_miss", "peak_error", "peak_time",
                     "resolved_share", "spectral_slope",
                     "cpu_seconds", "loop_seconds", "fluid_particle_steps", "peak_rss_mb"],
     },

@@ -16,7 +16,10 @@ tradeoff: accuracy against a known answer, and what it cost, for every method ×
                                                ε = −dE/dt over 1 s windows, ε_ref the same of
                                                the 128³ spectral reference (turbulent answer),
                                                ε_DNS = 0.0127 the 512³ DNS's peak
-                               peak_error      |max ε / ε_DNS − 1|
+                               peak_miss       the peak's value or time, whichever is
+                                               further off: max(|max ε / ε_DNS − 1|,
+                                               |t_peak − t_DNS| / t_DNS); peak_error and
+                                               peak_time_shift are its two parts
             any other scene    energy_error    RMS(E − E_ref)/RMS(E_ref) on the reference's rows,
                                                E_ref the finest `none` run of the sweep
                                enstrophy_ratio mean enstrophy over the second half / E_ref's
@@ -218,7 +221,8 @@ def turbulence_measures(run_dir, meta, energy, reference=None):
     ref = reference or turbulence_reference()
     cfg = meta["config"]
     t, e, resolved = specific_energy(energy, cfg)
-    out = {k: math.nan for k in ("dissipation_error", "peak_error", "peak_dissipation",
+    out = {k: math.nan for k in ("dissipation_error", "peak_miss", "peak_error",
+                                 "peak_dissipation",
                                  "peak_time", "peak_time_shift", "resolved_share",
                                  "spectral_slope", "spectrum_time")}
     if len(t) < 3 or t[-1] - t[0] < DISSIPATION_WINDOW:
@@ -235,6 +239,9 @@ def turbulence_measures(run_dir, meta, energy, reference=None):
     out.update(dissipation_error=float(np.sqrt(np.mean((eps - eps_ref) ** 2))) / top,
                peak_error=abs(float(eps[i]) / top - 1.0), peak_dissipation=float(eps[i]),
                peak_time=float(tc[i]), peak_time_shift=float(tc[i]) - t_ref,
+               # a peak is as far off as its worse part: a start-up drain at 0.5 s of the
+               # DNS's height is no nearer the answer than a peak at 9 s of twice it
+               peak_miss=max(abs(float(eps[i]) / top - 1.0), abs(float(tc[i]) - t_ref) / t_ref),
                # the share of the energy lost that the resolved velocity gradients dissipate
                # (1 in a resolved flow; the rest is the scheme's own dissipation)
                resolved_share=float(np.sum(0.5 * (resolved[1:] + resolved[:-1]) * np.diff(t))
@@ -266,7 +273,7 @@ def reference_measures(energy, ref):
 KNOWN_ANSWERS = {"taylor_green": (taylor_green_measures, ["velocity_error", "energy_error"]),
                  "rotating_cylinder": (rotation_measures, ["energy_error"]),
                  "hydrostatic": (rest_measures, ["floor_pressure", "rest_speed"]),
-                 "taylor_green_3d": (turbulence_measures, ["dissipation_error", "peak_error"])}
+                 "taylor_green_3d": (turbulence_measures, ["dissipation_error", "peak_miss"])}
 MEASURE_TEXT = {
     "velocity_error": "velocity L2 error against the exact field (last frame)",
     "energy_error": "kinetic-energy error",
@@ -275,6 +282,7 @@ MEASURE_TEXT = {
     "enstrophy_ratio": "late enstrophy / the finest none run's",
     "dissipation_error": "RMS error of −dE/dt against the 128³ spectral curve / the DNS's peak",
     "peak_error": "error of the peak of −dE/dt against the 512³ DNS's",
+    "peak_miss": "peak miss: the worse of the peak's value and time errors",
 }
 
 
@@ -480,7 +488,7 @@ def tradeoff_answers(table, cfg, thresholds=(0.05, 0.2)):
         else:
             lines.append("No coarse VC or MP run reaches the accuracy of a finer none run at "
                          "less cost.")
-        if "peak_error" in ok and ok["peak_error"].notna().any():    # the turbulent answer
+        if "peak_miss" in ok and ok["peak_miss"].notna().any():      # the turbulent answer
             lines.append(peak_answer(ok, keys))
         out[entry] = lines
     return out
@@ -489,25 +497,24 @@ def tradeoff_answers(table, cfg, thresholds=(0.05, 0.2)):
 def peak_answer(ok, keys, within=0.1):
     """The turbulent known answer's question: at which resolution does SSPH reach the DNS's
     peak of −dE/dt within 10 %, and does a coarser VC or MP run get there for less? A run
-    reaches the peak when its value and its time are both within 10 % of the reference's: a
-    coarse run's early peak of the right height does not count."""
+    reaches the peak when its value and its time are both within 10 % of the reference's
+    (peak_miss ≤ 0.1): a coarse run's early peak of the right height does not count."""
     def n_of(row):
         return f"{round(math.pi / row['particle_radius'])}³"
-    err = ok["peak_error"].astype(float)
-    t_ref = (ok["peak_time"] - ok["peak_time_shift"]).astype(float)
-    late = (ok["peak_time_shift"].astype(float).abs() <= within * t_ref)
-    good = ok[np.isfinite(err) & (err <= within) & late]
+    miss = ok["peak_miss"].astype(float)
+    good = ok[np.isfinite(miss) & (miss <= within)]
     none = good[good["method"] == "none"]
     if none.empty:
         text = (f"No none run reaches the DNS peak of −dE/dt (value and time within "
                 f"{within:.0%})")
-        base = ok[(ok["method"] == "none") & ok["peak_error"].notna()]
+        base = ok[(ok["method"] == "none") & ok["peak_miss"].notna()]
         if len(base):
-            b = base.loc[base["peak_error"].astype(float).idxmin()]
-            text += (f" (the closest in value: {n_of(b)}, {b['peak_dissipation']:.3g} m²/s³ "
-                     f"at {b['peak_time']:.3g} s against the DNS's at "
-                     f"{b['peak_time'] - b['peak_time_shift']:.3g} s, {b['peak_error']:.0%} "
-                     "off)")
+            b = base.loc[base["peak_miss"].astype(float).idxmin()]
+            t_ref = b["peak_time"] - b["peak_time_shift"]
+            text += (f" (the closest: {n_of(b)}, {b['peak_dissipation']:.3g} m²/s³ "
+                     f"at {b['peak_time']:.3g} s against the DNS's at {t_ref:.3g} s: "
+                     f"{b['peak_error']:.0%} off in value, {abs(b['peak_time_shift']):.3g} s "
+                     f"{'early' if b['peak_time_shift'] < 0 else 'late'})")
         first = None
     else:
         first = none.loc[none["cost_seconds"].idxmin()]
