@@ -251,6 +251,14 @@ def test_particles_beyond_an_eighth_of_a_period_are_refused(shrink, ok):
             build_scene(scene)
 
 
+def test_a_moving_solid_in_a_periodic_scene_is_refused():
+    scene = load_scene("falling_blocks", [("scale", "ci")])
+    scene["periodic"].update(axes=[True, False, False], min=[-50.0, 0.0, 0.0],
+                             max=[50.0, 0.0, 0.0])
+    with pytest.raises(ConfigError, match="boundaries: a moving solid .* periodic on axis 0"):
+        build_scene(scene)
+
+
 def test_an_emitter_beyond_the_periodic_box_is_refused():
     """The ci tunnel's emitter spans z = −4…4 m: a periodic z box of −3…3 m leaves it 1 m out,
     beyond the 0.75 m an eighth of the period allows."""

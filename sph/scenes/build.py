@@ -89,13 +89,18 @@ def initial_velocity(scene, x, v):
         v += taylor_green_3d_velocity(x, iv["amplitude"], iv["period"])
 
 
-def check_periodic_box(per, x, xb):
+def check_periodic_box(per, x, xb, moving):
     """Every fluid and solid particle lies within an eighth of a period of the periodic box on
     its periodic axes: the neighbour search's minimum image (sph.neighbors.min_image) holds
-    for displacements up to 1.25 periods."""
+    for displacements up to 1.25 periods. The fluid is wrapped into the box as it moves;
+    solids are not, so a periodic scene's solids must be static."""
     for a in range(3):
         if not per["axes"][a]:
             continue
+        if moving:
+            raise ConfigError(f"boundaries: a moving solid in a scene periodic on axis {a}; "
+                              "solids are not wrapped into the periodic box, so they must be "
+                              "static there")
         lo, hi = per["min"][a], per["max"][a]
         slack = (hi - lo) / 8
         for what, p in (("fluid_blocks", x), ("boundaries", xb)):
@@ -136,7 +141,7 @@ def build_scene(scene):
                       dtype=bool)
     group = np.where(moving[body], body, -1) if len(body) else body
     vol_b = boundary_volumes(xb, group, gamma, 4 * r) if len(xb) else np.zeros(0)
-    check_periodic_box(scene["periodic"], x, xb)
+    check_periodic_box(scene["periodic"], x, xb, moving.any())
     return {"x": np.ascontiguousarray(x), "v": np.ascontiguousarray(v),
             "xb": np.ascontiguousarray(xb), "body": body, "vol_b": vol_b,
             "moving": bool(moving.any())}
