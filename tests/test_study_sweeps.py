@@ -188,6 +188,34 @@ def test_turbulence_measures_score_the_curve_and_the_peak_not_the_value_alone(tm
     rows.loc[0, ["peak_time_shift", "peak_miss"]] = [-0.5, 0.5 / 9.0]
     assert sweeps.peak_answer(rows, ["particle_radius"]).startswith(
         "none reaches the DNS peak of −dE/dt (value and time within 10%) first at 32³")
+    assert m["energy_gain"] == 0.0 and early["energy_gain"] == 0.0
+
+
+def test_a_run_that_gains_energy_is_measured_and_left_out_of_the_answers(tmp_path):
+    """The unforced box only loses energy. A run on the reference's curve that climbs by 5 %
+    of E(0) between its rows at 8 and 8.05 s (the 64³ SSPH run gains 4.8 % by 8.3 s) has that
+    climb, less the curve's own fall over the row, as its energy_gain;
+    the answers name it and count only the other run, and the turbulent answer no longer has
+    a none run reaching the peak."""
+    ref, on_curve = _bump_reference()
+    e0 = float(on_curve(0.0))
+    climbing = lambda x: on_curve(x) + 0.05 * e0 * np.clip((x - 8.0) / 0.05, 0.0, 1.0)  # noqa
+    gain = sweeps.turbulence_measures(*_box_run(tmp_path / "g", climbing), reference=ref)
+    assert gain["energy_gain"] == pytest.approx(0.05 - (on_curve(8.0) - on_curve(8.05)) / e0,
+                                                rel=1e-6)
+    assert gain["energy_gain"] > 0.045
+    calm = sweeps.turbulence_measures(*_box_run(tmp_path / "c", on_curve), reference=ref)
+    base = {"entry": "taylor_green_3d", "scene": "taylor_green_3d", "status": "completed",
+            "method": "none", "label": "none"}
+    table = pd.DataFrame([{**base, "particle_radius": math.pi / 32, "cost_seconds": 10.0, **gain},
+                          {**base, "particle_radius": math.pi / 16, "cost_seconds": 1.0, **calm}])
+    table.loc[1, ["peak_miss", "peak_error"]] = [0.3, 0.3]       # the calm one misses the peak
+    lines = sweeps.tradeoff_answers(table, {"axes": {}, "scenes": []})["taylor_green_3d"]
+    assert lines[0].startswith("1 finished run(s) gain kinetic energy")
+    assert "particle_radius = 0.0981748: +4." in lines[0]        # the 32³ run, with its gain
+    assert "particle_radius = 0.19635" not in lines[0]          # the calm run is not named
+    assert lines[-1].startswith("No none run reaches the DNS peak") and "the closest: 16³" in \
+        lines[-1]
 
 
 @pytest.mark.parametrize("offset, slope", [(0.5, -5 / 3), (0.0, -5 / 3 - 0.45)])

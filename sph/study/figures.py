@@ -519,7 +519,8 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=(), results=None, sp
     vortex, given the results folder and its spectra table (turbulence_spectra), adds a row
     of each finished run's −dE/dt and spectrum at 9 s beside the spectral reference's, and
     rows of each setting's spectrum at every frame."""
-    from .sweeps import MEASURE_TEXT, families, measures_of, pareto_front
+    from .sweeps import ENERGY_GAIN_LIMIT, MEASURE_TEXT, families, measures_of, pareto_front, \
+        runaway
     t = table[table["entry"] == entry] if len(table) else table
     measures = [m for m in measures_of(scene) if m in t]
     curves = scene == "taylor_green_3d" and results is not None and spectra is not None
@@ -565,9 +566,15 @@ def pareto(table, entry, scene, out, dpi=None, axis_columns=(), results=None, sp
                        s=28,
                        facecolor="none" if any(v == "increment" for _, v in others) else c,
                        edgecolor=c, label=_family_label(method, others))
-        front = pareto_front(ok["cost_seconds"], ok[m]) if len(ok) else []
+        gaining = runaway(ok)            # drawn, crossed out, off the front
+        if gaining.any():
+            g = ok[gaining]
+            ax.scatter(g["cost_seconds"], g[m], marker="x", s=46, color="k", lw=1,
+                       label=f"gains energy (> {ENERGY_GAIN_LIMIT:.0%} of E(0))")
+        fair = ok[~gaining]
+        front = pareto_front(fair["cost_seconds"], fair[m]) if len(fair) else []
         if front:
-            f = ok.iloc[front]
+            f = fair.iloc[front]
             ax.step(f["cost_seconds"], f[m], where="post", color="0.3", lw=1, ls="--",
                     label="Pareto front")
             for _, row in f.iterrows():       # name the settings on the front

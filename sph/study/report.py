@@ -174,7 +174,10 @@ SWEEP_TEXT = {
             "tables/tradeoff_<variant>_spectra.csv holds every run's. The table's "
             "peak_error is |max ε/0.0127 − 1|, peak_time the time of a run's max ε, "
             "peak_miss the worse of peak_error and |peak_time − 9 s|/9 s (a start-up drain "
-            "at the DNS's height but at 0.5 s misses by 94 %), "
+            "at the DNS's height but at 0.5 s misses by 94 %), energy_gain the most the "
+            "kinetic energy climbs above its lowest so far, over E(0): the box is unforced, so "
+            "a run above 1 % is running away and is crossed out (×), left off the fronts and "
+            "out of the sentences, "
             "resolved_share the share of the energy lost that 2ν⟨½|∇×v|²⟩ accounts for (1 in "
             "a resolved flow; the rest is the scheme's own dissipation) and spectral_slope the "
             "slope of log E against log k over 2 ≤ k ≤ n/4 1/m (−5/3 in an inertial range).",
@@ -187,6 +190,7 @@ SWEEP_TEXT = {
         "columns": ["scene", "label", "status", "particle_radius", "velocity_error",
                     "energy_error", "floor_pressure", "rest_speed",
                     "enstrophy_ratio", "dissipation_error", "peak_miss", "peak_error", "peak_time",
+                    "energy_gain",
                     "resolved_share", "spectral_slope",
                     "cpu_seconds", "loop_seconds", "fluid_particle_steps", "peak_rss_mb"],
     },

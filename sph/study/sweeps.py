@@ -16,6 +16,9 @@ tradeoff: accuracy against a known answer, and what it cost, for every method ×
                                                ε = −dE/dt over 1 s windows, ε_ref the same of
                                                the 128³ spectral reference (turbulent answer),
                                                ε_DNS = 0.0127 the 512³ DNS's peak
+                               energy_gain     max over t of (E(t) − min_{s≤t} E(s))/E(0):
+                                               above ENERGY_GAIN_LIMIT a run is left out of
+                                               the answers and the Pareto fronts
                                peak_miss       the peak's value or time, whichever is
                                                further off: max(|max ε / ε_DNS − 1|,
                                                |t_peak − t_DNS| / t_DNS); peak_error and
@@ -129,6 +132,10 @@ DNS_PEAK_DISSIPATION = 0.0127   # m²/s³
 DNS_PEAK_TIME = 9.0             # s
 DISSIPATION_WINDOW = 1.0      # s: ε = −dE/dt over windows this long (a run's E jitters)
 SPECTRUM_TIME = 9.0           # s: the spectrum is read at the frame nearest the DNS peak
+# The box is unforced, so its kinetic energy can only fall: a run whose E climbs more than this
+# fraction of E(0) above its lowest value so far is running away (the tensile instability
+# returns at 64³ from ~4 s), and its peak and errors are not counted in the answers or fronts
+ENERGY_GAIN_LIMIT = 0.01
 
 
 def slope_range(n):
@@ -221,12 +228,13 @@ def turbulence_measures(run_dir, meta, energy, reference=None):
     ref = reference or turbulence_reference()
     cfg = meta["config"]
     t, e, resolved = specific_energy(energy, cfg)
-    out = {k: math.nan for k in ("dissipation_error", "peak_miss", "peak_error",
+    out = {k: math.nan for k in ("dissipation_error", "energy_gain", "peak_miss", "peak_error",
                                  "peak_dissipation",
                                  "peak_time", "peak_time_shift", "resolved_share",
                                  "spectral_slope", "spectrum_time")}
     if len(t) < 3 or t[-1] - t[0] < DISSIPATION_WINDOW:
         return out
+    out["energy_gain"] = float(np.max(e - np.minimum.accumulate(e)) / e[0])
     tc, eps = windowed_dissipation_rate(t, e, DISSIPATION_WINDOW)
     keep = tc <= ref["window_time"][-1] + 1e-9
     tc, eps = tc[keep], eps[keep]
@@ -417,6 +425,14 @@ def extremes_table(plan, results, variant, curl_max_r=None):
 
 # --- the Pareto front and the answers ---------------------------------------------------------
 
+def runaway(rows):
+    """Boolean Series: the rows whose kinetic energy runs away (energy_gain above
+    ENERGY_GAIN_LIMIT; False where the scene has no such measure)."""
+    if "energy_gain" not in rows:
+        return pd.Series(False, index=rows.index)
+    return rows["energy_gain"].astype(float) > ENERGY_GAIN_LIMIT
+
+
 def pareto_front(cost, error):
     """Indices of the points no other point beats in both cost and error (lower is better),
     ordered by cost. Points with a non-finite cost or error are left out."""
@@ -451,6 +467,14 @@ def tradeoff_answers(table, cfg, thresholds=(0.05, 0.2)):
             continue
         ok = t[(t["status"] == "completed") & np.isfinite(t[measure].astype(float))]
         lines = []
+        gaining = runaway(ok)
+        if gaining.any():
+            lines.append(f"{int(gaining.sum())} finished run(s) gain kinetic energy (more than "
+                         f"{ENERGY_GAIN_LIMIT:.0%} of E(0) above their lowest, in an unforced "
+                         "box): not counted below ("
+                         + "; ".join(f"{setting_text(r, keys)}: +{r['energy_gain']:.1%}"
+                                     for _, r in ok[gaining].iterrows()) + ").")
+            ok = ok[~gaining]
         for thr in thresholds:
             good = ok[ok[measure] <= thr]
             if good.empty:
