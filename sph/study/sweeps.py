@@ -248,7 +248,7 @@ def turbulence_measures(run_dir, meta, energy, reference=None):
                peak_error=abs(float(eps[i]) / top - 1.0), peak_dissipation=float(eps[i]),
                peak_time=float(tc[i]), peak_time_shift=float(tc[i]) - t_ref,
                # a peak is as far off as its worse part: a start-up drain at 0.5 s of the
-               # DNS's height is no nearer the answer than a peak at 9 s of twice it
+               # DNS's height misses by 94 %, about as much as a peak on time at twice it
                peak_miss=max(abs(float(eps[i]) / top - 1.0), abs(float(tc[i]) - t_ref) / t_ref),
                # the share of the energy lost that the resolved velocity gradients dissipate
                # (1 in a resolved flow; the rest is the scheme's own dissipation)
