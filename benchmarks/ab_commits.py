@@ -20,14 +20,13 @@ import shutil
 import statistics
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent))
 
-from dam_break import LAUNCHER, parse_list  # noqa: E402  (the bare-interpreter child runner)
+from dam_break import parse_list, run_child  # noqa: E402  (the bare-interpreter child runner)
 from sph.outputs import atomic_write_text, results_header  # noqa: E402
 
 ROOT = HERE.parent
@@ -47,19 +46,9 @@ def worktree(commit):
 
 def run_in(tree, argv, log_path):
     """python -m sph ... with tree's sph imported; (exit status, peak MB, wall s)."""
-    result = Path(f"{log_path}.rusage")
-    result.unlink(missing_ok=True)
-    t0 = time.perf_counter()
-    with open(log_path, "wb") as log:
-        rc = subprocess.call([sys.executable, "-S", "-c", LAUNCHER, str(result),
-                              sys.executable, "-m", "sph", *argv],
-                             stdout=log, stderr=subprocess.STDOUT, cwd=tree,
-                             env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"})
-    wall = time.perf_counter() - t0
-    if not result.is_file():
-        return rc or 1, 0.0, wall
-    code, maxrss, _ = result.read_text().split()
-    return int(code), int(maxrss) / 1024.0, wall
+    rc, mem, wall, _ = run_child([sys.executable, "-m", "sph", *argv], log_path, cwd=tree,
+                                 env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"})
+    return rc, mem, wall
 
 
 def one_run(label, tree, a, threads, out):

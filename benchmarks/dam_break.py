@@ -106,14 +106,15 @@ with open(sys.argv[1], "w") as f:
 """
 
 
-def run_child(args, log_path):
-    """Run argv as a child; returns (exit status, peak RSS in MB, wall s, CPU s) for it alone."""
+def run_child(args, log_path, cwd=ROOT, env=None):
+    """Run argv as a child (in cwd, with env if given); returns (exit status, peak RSS in MB,
+    wall s, CPU s) for it alone."""
     result = Path(f"{log_path}.rusage")
     result.unlink(missing_ok=True)
     t0 = time.perf_counter()
     with open(log_path, "wb") as log:
         rc = subprocess.call([sys.executable, "-S", "-c", LAUNCHER, str(result)] + list(args),
-                             stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
+                             stdout=log, stderr=subprocess.STDOUT, cwd=cwd, env=env)
     wall = time.perf_counter() - t0
     if not result.is_file():
         return (rc or 1), 0.0, wall, 0.0

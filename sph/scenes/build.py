@@ -89,6 +89,14 @@ def initial_velocity(scene, x, v):
         v += taylor_green_3d_velocity(x, iv["amplitude"], iv["period"])
 
 
+def periodic_reach(per, a):
+    """(lo, hi): where particles may lie on periodic axis a, the box grown by an eighth of its
+    period on each side (sph.neighbors.min_image is exact for displacements ≤ 1.25 periods)."""
+    lo, hi = per["min"][a], per["max"][a]
+    slack = (hi - lo) / 8
+    return lo - slack, hi + slack
+
+
 def check_periodic_box(per, x, xb, moving):
     """Every fluid and solid particle lies within an eighth of a period of the periodic box on
     its periodic axes: the neighbour search's minimum image (sph.neighbors.min_image) holds
@@ -101,14 +109,13 @@ def check_periodic_box(per, x, xb, moving):
             raise ConfigError(f"boundaries: a moving solid in a scene periodic on axis {a}; "
                               "solids are not wrapped into the periodic box, so they must be "
                               "static there")
-        lo, hi = per["min"][a], per["max"][a]
-        slack = (hi - lo) / 8
+        lo, hi = periodic_reach(per, a)
         for what, p in (("fluid_blocks", x), ("boundaries", xb)):
-            if len(p) and (p[:, a].min() < lo - slack or p[:, a].max() > hi + slack):
+            if len(p) and (p[:, a].min() < lo or p[:, a].max() > hi):
                 raise ConfigError(f"{what}: its particles span {p[:, a].min():g}–"
                                   f"{p[:, a].max():g} m on periodic axis {a}, beyond the periodic "
-                                  f"box {lo:g}–{hi:g} m by more than an eighth of its period; "
-                                  f"allowed: within {lo - slack:g}–{hi + slack:g} m")
+                                  f"box {per['min'][a]:g}–{per['max'][a]:g} m by more than an "
+                                  f"eighth of its period; allowed: within {lo:g}–{hi:g} m")
 
 
 def build_scene(scene):

@@ -11,6 +11,7 @@ import yaml
 from ..schema import ConfigError, join_key, key_name, set_dotted, shown, validate
 from .. import turbulence
 from ..boundary.sampling import block_shells
+from .build import periodic_reach
 from .schema import scene_schema
 
 # Most fluid (or boundary) particles a scene may ask for: far above every shipped scale (the
@@ -191,8 +192,8 @@ def check_scene(scene):
         em = scene["emitter"]                           # build_scene checks the rest
         if per["axes"][a] and em["enabled"]:
             span = (em["origin"][a], em["origin"][a] + (0.0, em["height"], em["width"])[a])
-            slack = (per["max"][a] - per["min"][a]) / 8
-            if span[0] < per["min"][a] - slack or span[1] > per["max"][a] + slack:
+            lo, hi = periodic_reach(per, a)
+            if span[0] < lo or span[1] > hi:
                 raise ConfigError(f"emitter: it spans {span[0]:g}–{span[1]:g} m on periodic "
                                   f"axis {a}, beyond the periodic box {per['min'][a]:g}–"
                                   f"{per['max'][a]:g} m by more than an eighth of its period")
